@@ -1,0 +1,75 @@
+"""Environment throughput: agent-steps per second under random actions, on this machine.
+
+Each Mingle layout runs next to VMAS's own ``navigation`` scenario with the same number
+of robots and environments, in one process, interleaved over several rounds so that
+background load hits both alike; the best round of each is reported with the ratio.
+
+    python benchmarks/throughput.py                 # 4 robots, 600 environments
+    python benchmarks/throughput.py --num-envs 64 --rounds 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import torch
+import vmas
+
+import mingle
+
+
+def build(scenario, n_agents: int, num_envs: int, device: str, **kwargs):
+    env = vmas.make_env(
+        scenario=scenario,
+        num_envs=num_envs,
+        device=device,
+        continuous_actions=True,
+        seed=0,
+        n_agents=n_agents,
+        **kwargs,
+    )
+    env.reset()
+    return env
+
+
+def agent_steps_per_second(env, steps: int) -> float:
+    actions = [env.get_random_actions() for _ in range(8)]
+    for a in actions[:3]:  # warm-up
+        env.step(a)
+    start = time.perf_counter()
+    for k in range(steps):
+        env.step(actions[k % len(actions)])
+    return env.n_agents * env.num_envs * steps / (time.perf_counter() - start)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n-agents", type=int, default=4)
+    parser.add_argument("--num-envs", type=int, default=600)
+    parser.add_argument("--steps", type=int, default=50)
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--layouts", nargs="*", default=None)
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+
+    layouts = args.layouts or mingle.list_layouts()
+    envs = {"navigation (VMAS)": build("navigation", args.n_agents, args.num_envs, args.device)}
+    for name in layouts:
+        envs[name] = build(mingle.MingleScenario(), args.n_agents, args.num_envs, args.device, layout=name)
+    best = dict.fromkeys(envs, 0.0)
+    for _ in range(args.rounds):
+        for name, env in envs.items():
+            best[name] = max(best[name], agent_steps_per_second(env, args.steps))
+
+    base = best["navigation (VMAS)"]
+    print(f"{args.n_agents} robots, {args.num_envs} environments, {args.device}, {args.threads} threads")
+    print(f"{'world':<20} {'agent-steps/s':>14} {'x navigation':>13}")
+    for name, rate in best.items():
+        print(f"{name:<20} {rate:>14,.0f} {rate / base:>13.2f}")
+
+
+if __name__ == "__main__":
+    main()

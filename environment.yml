@@ -1,0 +1,20 @@
+# Conda environment with the tested set. pip picks the torch build for your platform.
+name: mingle
+channels:
+  - conda-forge
+dependencies:
+  - python=3.11
+  - pip
+  - pip:
+      - torch==2.13.0
+      - torchrl==0.14.1
+      - tensordict==0.14.3
+      - vmas==1.5.2
+      - numpy==2.4.6
+      - matplotlib==3.11.2
+      - pillow==13.0.0
+      - pyyaml==6.0.4
+      - tqdm==4.70.1
+      - pytest==9.0.3
+      - ruff==0.17.7
+      - -e .

@@ -1,0 +1,104 @@
+"""The Mingle world as a TorchRL environment."""
+
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDictBase
+from torchrl.data import Composite, Unbounded
+from torchrl.envs import EnvBase, Transform, TransformedEnv
+from torchrl.envs.libs.vmas import VmasEnv
+
+from .world.config import WorldConfig
+from .world.scenario import MingleScenario
+
+STATE_KEY = "state"
+_INFO_STATE = ("agents", "info", "state")
+
+
+class GlobalState(Transform):
+    """Moves the world's global state from each robot's info to the root key ``"state"``.
+
+    TorchRL's multi-agent convention (as in its SMACv2 wrapper) keeps shared data at the
+    root: ``td["state"]`` is [*batch, state_dim] while ``td["agents", "observation"]`` is
+    [*batch, n_agents, obs_dim]. Only a centralised critic should read it.
+    """
+
+    def __init__(self) -> None:
+        super().__init__(in_keys=[_INFO_STATE], out_keys=[STATE_KEY])
+
+    def _lift(self, td: TensorDictBase) -> TensorDictBase:
+        state = td.pop(_INFO_STATE, None)
+        if state is not None:
+            td.set(STATE_KEY, state[..., 0, :])
+        return td
+
+    def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
+        return self._lift(next_tensordict)
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        return self._lift(tensordict_reset)
+
+    def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+        spec = observation_spec[_INFO_STATE]
+        del observation_spec[_INFO_STATE]
+        batch = observation_spec.shape
+        observation_spec[STATE_KEY] = Unbounded(shape=(*batch, spec.shape[-1]), device=spec.device, dtype=spec.dtype)
+        return observation_spec
+
+
+def make_env(
+    layout: str = "doors",
+    n_agents: int = 4,
+    num_envs: int = 64,
+    seed: int | None = 0,
+    device: str | torch.device = "cpu",
+    max_steps: int | None = None,
+    **options,
+) -> TransformedEnv:
+    """A batched TorchRL environment of the Mingle world.
+
+    Args:
+        layout: a name from :func:`mingle.list_layouts`, or a layout dict.
+        n_agents: robots per environment.
+        num_envs: environments simulated together (the batch size).
+        seed: seeds the world's random generator (same seed, same rollout on CPU).
+        device: where the simulation runs (``"cpu"``, ``"cuda"``, ...).
+        max_steps: episode horizon in steps of ``dt`` (0.1 s); ``None`` takes the layout's.
+        **options: any field of :class:`~mingle.world.config.WorldConfig` (LiDAR noise,
+            reward weights, door timing, ...).
+
+    Returns:
+        ``TransformedEnv`` over ``VmasEnv`` with the group ``"agents"`` (observation, action,
+        reward, info with every metric and reward term) and the global state at ``"state"``.
+    """
+    if not isinstance(num_envs, int) or num_envs < 1:
+        raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+    cfg = WorldConfig.from_kwargs({"layout": layout, "n_agents": n_agents, **options})
+    if max_steps is None:
+        max_steps = cfg.layout_data.max_steps
+    if not isinstance(max_steps, int) or max_steps < 1:
+        raise ValueError(f"max_steps must be an integer >= 1 (steps of {cfg.dt} s), got {max_steps!r}")
+    base = VmasEnv(
+        scenario=MingleScenario(),
+        num_envs=num_envs,
+        continuous_actions=True,
+        max_steps=max_steps,
+        seed=seed,
+        device=device,
+        clamp_actions=True,
+        layout=layout,
+        n_agents=n_agents,
+        **options,
+    )
+    return TransformedEnv(base, GlobalState())
+
+
+def scenario_of(env: EnvBase | object) -> MingleScenario:
+    """The :class:`MingleScenario` inside a TorchRL env or a VMAS environment."""
+    inner = env
+    for attr in ("base_env", "_env"):
+        inner = getattr(inner, attr, inner)
+    scenario = getattr(inner, "scenario", None)
+    if not isinstance(scenario, MingleScenario):
+        raise ValueError(f"expected an environment of the Mingle world, got {type(env).__name__}")
+    return scenario

@@ -1,0 +1,120 @@
+"""What is measured at every step, and the one definition of success.
+
+All contacts are geometric: a robot touches another robot when their centres are closer
+than the sum of their radii, and touches a wall, door, barrier or obstacle when its
+centre is closer to it than its radius. Nothing is counted from the physics engine.
+
+**Success.** An episode succeeds when, at some step, every robot is on its goal (centre
+within ``goal_radius``) at the same time. The per-step ``success`` flag turns on at that
+step and stays on for the rest of the episode; evaluation reads it at the last step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import torch
+from torch import Tensor
+
+
+@dataclass
+class StepView:
+    """The world after one step, batched: [B] per environment, [B, N] per robot.
+
+    Positions (m) are world-frame; ``lidar`` is what the robots read (m), ``front_range``
+    the true distance to the nearest thing ahead (m). Boolean flags are per robot.
+    """
+
+    t: Tensor  # [B] elapsed time (s)
+    pos: Tensor  # [B, N, 2]
+    heading: Tensor  # [B, N] (rad)
+    speed: Tensor  # [B, N] forward speed (m/s)
+    turn_rate: Tensor  # [B, N] (rad/s)
+    goal: Tensor  # [B, N, 2]
+    dist: Tensor  # [B, N] distance to goal (m)
+    prev_dist: Tensor  # [B, N] distance to goal one step earlier (m)
+    lidar: Tensor  # [B, N, n_rays]
+    front_range: Tensor  # [B, N]
+    on_goal: Tensor
+    arrived: Tensor  # reached the goal at least once this episode
+    newly_arrived: Tensor  # first arrival happened at this step
+    contact_agent: Tensor
+    contact_wall: Tensor
+    contact_obstacle: Tensor
+    idle: Tensor
+    blocked: Tensor
+    dt: float
+
+
+def merge(mask: Tensor, new: StepView, old: StepView) -> StepView:
+    """``new`` where ``mask`` [B] is True, ``old`` elsewhere (for partial resets)."""
+    out = {}
+    for f in fields(StepView):
+        a, b = getattr(new, f.name), getattr(old, f.name)
+        if isinstance(a, Tensor):
+            m = mask.view(-1, *([1] * (a.dim() - 1)))
+            a = torch.where(m, a, b)
+        out[f.name] = a
+    return StepView(**out)
+
+
+def idle_flags(speed: Tensor, turn_rate: Tensor, on_goal: Tensor, idle_speed: float, idle_turn_rate: float) -> Tensor:
+    """Away from the goal and neither driving nor turning."""
+    return ~on_goal & (speed.abs() < idle_speed) & (turn_rate.abs() < idle_turn_rate)
+
+
+def blocked_flags(
+    front_range: Tensor, progress: Tensor, on_goal: Tensor, blocked_distance: float, min_progress: float
+) -> Tensor:
+    """Away from the goal, something close ahead, and less than ``min_progress`` (m) gained this step."""
+    return ~on_goal & (front_range < blocked_distance) & (progress < min_progress)
+
+
+def summarize(rollout, dt: float = 0.1, min_idle_s: float = 2.0) -> dict[str, float]:
+    """Episode metrics from a rollout TensorDict [B, T] that starts at a reset.
+
+    Each environment's episode runs to its first ``done`` (or to the end of the rollout).
+    Returns the success rate (see the module's definition), the mean return per robot,
+    mean time-to-goal (s) of robots that arrived, the share of robots that arrived,
+    contacts begun per episode by type (counted for each robot involved), the share of
+    episodes without any contact, and the mean number of robots per episode that were
+    idle, or blocked, for at least ``min_idle_s`` seconds in total (``dt``: control period, s).
+    """
+    if dt <= 0 or min_idle_s < 0:
+        raise ValueError(f"dt must be > 0 and min_idle_s >= 0 (s), got dt={dt}, min_idle_s={min_idle_s}")
+    info = rollout["next", "agents", "info"]
+    done = rollout["next", "done"].squeeze(-1)  # [B, T]
+    b, t = done.shape
+    steps = torch.arange(t, device=done.device).expand(b, t)
+    last = torch.where(done.any(-1), done.float().argmax(-1), torch.full((b,), t - 1, device=done.device))
+    live = (steps <= last[:, None]).unsqueeze(-1)  # [B, T, 1]
+    at_end = last.view(b, 1, 1, 1).expand(b, 1, *info["success"].shape[2:])
+
+    def final(key: str) -> Tensor:
+        return info[key].gather(1, at_end).squeeze(1).squeeze(-1)  # [B, N]
+
+    def flag(key: str) -> Tensor:
+        return info[key].squeeze(-1) * live  # [B, T, N]
+
+    def onsets(key: str) -> Tensor:
+        x = flag(key)
+        begun = torch.cat([x[:, :1], (x[:, 1:] - x[:, :-1]).clamp(min=0)], 1)
+        return begun.sum((1, 2))  # [B]
+
+    reward = (rollout["next", "agents", "reward"].squeeze(-1) * live).sum(1)  # [B, N]
+    arrived = final("arrived").bool()
+    ttg = final("time_to_goal")
+    any_contact = sum(flag(k) for k in ("collision_agent", "collision_wall", "collision_obstacle")).sum((1, 2))
+    return {
+        "episodes": float(b),
+        "success_rate": final("success")[:, 0].mean().item(),
+        "mean_return": reward.mean().item(),
+        "arrival_rate": arrived.float().mean().item(),
+        "mean_time_to_goal_s": ttg[arrived].mean().item() if arrived.any() else float("nan"),
+        "collisions_agent_agent": onsets("collision_agent").mean().item(),
+        "collisions_agent_wall": onsets("collision_wall").mean().item(),
+        "collisions_agent_obstacle": onsets("collision_obstacle").mean().item(),
+        "collision_free_rate": (any_contact == 0).float().mean().item(),
+        "idle_agents": ((flag("idle").sum(1) * dt) >= min_idle_s).sum(-1).float().mean().item(),
+        "blocked_agents": ((flag("blocked").sum(1) * dt) >= min_idle_s).sum(-1).float().mean().item(),
+    }

@@ -1,0 +1,521 @@
+"""The Mingle world as a VMAS scenario: TurtleBot3-like robots, LiDAR, doors, rewards, metrics.
+
+Use it any of three ways::
+
+    vmas.make_env(scenario=MingleScenario(), num_envs=64, layout="doors", n_agents=4)
+    torchrl.envs.libs.vmas.VmasEnv(scenario=MingleScenario(), num_envs=64, layout="doors")
+    mingle.make_env(layout="doors", n_agents=4, num_envs=64, seed=0)
+
+VMAS integrates the robots (``DiffDrive``) and pushes them apart on contact; everything
+else - doors, barriers, LiDAR, contacts, rewards and metrics - is computed here, once
+per step for all environments and robots together (see :meth:`MingleScenario.post_step`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from torch import Tensor
+from vmas.simulator.core import Agent, Landmark, Line, Sphere, World
+from vmas.simulator.dynamics.diff_drive import DiffDrive
+from vmas.simulator.scenario import BaseScenario
+from vmas.simulator.utils import Color
+
+from .config import WorldConfig
+from .geometry import point_segment_distance
+from .layouts import Rect
+from .metrics import StepView, blocked_flags, idle_flags, merge
+from .rewards import weighted_terms
+from .sensing import cast, corrupt
+
+#: Per-robot flags and measures in every step's info (all float; 1.0 means true).
+METRIC_KEYS = (
+    "on_goal",
+    "arrived",
+    "time_to_goal",
+    "collision_agent",
+    "collision_wall",
+    "collision_obstacle",
+    "idle",
+    "blocked",
+    "success",
+)
+_CLEARANCE = 0.02  # m kept free between a spawned body and any wall
+_PARK = 1000.0  # m: where an open door's panel waits, far outside every arena
+
+
+def _slots(rect: Rect, radius: float, pitch: float, walls: Tensor) -> tuple[Tensor, Tensor]:
+    """Centres of a grid of non-overlapping places in ``rect`` and each place's jitter (m).
+
+    A place is kept only if a body of ``radius`` jittered anywhere within it stays clear
+    of every wall, so sampled positions never start in contact.
+    """
+    (x0, y0), (x1, y1) = rect
+    w, h = x1 - x0, y1 - y0
+    nx, ny = max(1, int(w // pitch)), max(1, int(h // pitch))
+    sx, sy = w / nx, h / ny
+    jx = max(0.0, min(sx / 2, (sx - 2 * radius - _CLEARANCE) / 2)) if nx > 1 else max(0.0, w / 2)
+    jy = max(0.0, min(sy / 2, (sy - 2 * radius - _CLEARANCE) / 2)) if ny > 1 else max(0.0, h / 2)
+    xs = x0 + (torch.arange(nx) + 0.5) * sx
+    ys = y0 + (torch.arange(ny) + 0.5) * sy
+    centres = torch.cartesian_prod(xs, ys).float()
+    jitter = torch.tensor([jx, jy])
+    clear = point_segment_distance(centres, walls[:, 0], walls[:, 1]).amin(-1)
+    keep = clear >= radius + _CLEARANCE + float(jitter.norm())
+    return centres[keep], jitter
+
+
+class MingleScenario(BaseScenario):
+    """Cooperative navigation of differential-drive robots through corridors and doors.
+
+    Scenario keyword arguments are the fields of :class:`~mingle.world.config.WorldConfig`.
+    """
+
+    # ------------------------------------------------------------------ construction
+    def make_world(self, batch_dim: int, device: torch.device, **kwargs) -> World:
+        cfg = WorldConfig.from_kwargs(kwargs)
+        self.cfg, self.layout, self.spec, self.lidar = cfg, cfg.layout_data, cfg.spec, cfg.lidar
+        self.weights = cfg.weights
+        self.n = n = cfg.n_agents
+        self.batch_dim, self.dev = batch_dim, torch.device(device)
+        r = self.spec.radius
+        hx, hy = self.layout.half_size
+
+        # drag 0 and one substep: DiffDrive then gives each robot exactly the commanded
+        # (v, w), as TurtleBot3's onboard velocity controller does.
+        world = World(batch_dim, device, dt=cfg.dt, substeps=1, drag=0.0, x_semidim=hx, y_semidim=hy)
+        palette = [Color.BLUE, Color.RED, Color.GREEN, Color.ORANGE, Color.PURPLE, Color.BLACK]
+        for i in range(n):
+            world.add_agent(
+                Agent(
+                    name=f"agent_{i}",  # the "agent_" prefix makes TorchRL group them as "agents"
+                    shape=Sphere(r),
+                    u_range=[self.spec.max_linear, self.spec.max_angular],
+                    dynamics=DiffDrive(world, integration="rk4"),
+                    rotatable=True,
+                    color=palette[i % len(palette)],
+                )
+            )
+
+        walls = torch.tensor(self.layout.walls, dtype=torch.float32)  # [S, 2, 2]
+        self.walls = walls.to(self.dev)
+        self.wall_entities = self._lines(world, "wall", walls)
+        self.panels = torch.tensor([d.segment for d in self.layout.doors], dtype=torch.float32).view(-1, 2, 2)
+        self.panels = self.panels.to(self.dev)
+        self.door_entities = self._lines(world, "door", self.panels.cpu())
+        self.bar0 = torch.tensor([b.segment for b in self.layout.barriers], dtype=torch.float32).view(-1, 2, 2)
+        self.bar0 = self.bar0.to(self.dev)
+        self.bar_axis = torch.tensor([b.axis for b in self.layout.barriers], dtype=torch.float32).view(-1, 2)
+        self.bar_axis = self.bar_axis.to(self.dev)
+        self.bar_amp = torch.tensor([b.amplitude for b in self.layout.barriers], device=self.dev)
+        self.bar_entities = self._lines(world, "barrier", self.bar0.cpu())
+
+        obstacles = self.layout.obstacles
+        n_obs = obstacles.count if cfg.n_obstacles is None else cfg.n_obstacles
+        if n_obs and obstacles.region is None:
+            raise ValueError(
+                f"n_obstacles={n_obs} needs a layout with an obstacles region; {self.layout.name!r} has none"
+            )
+        radii = type(obstacles)(n_obs, obstacles.radius, obstacles.region).radii()
+        self.obs_radius = torch.tensor(radii, dtype=torch.float32, device=self.dev)
+        self.obstacle_entities = []
+        for k, rad in enumerate(radii):
+            lm = Landmark(name=f"obstacle_{k}", shape=Sphere(rad), collide=True, color=Color.GRAY)
+            world.add_landmark(lm)
+            self.obstacle_entities.append(lm)
+
+        self._build_places(walls, n_obs)
+        self._eye = torch.eye(n, dtype=torch.bool, device=self.dev)
+        deg = torch.rad2deg(self.lidar.beam_angles(self.dev))
+        self._front = (deg <= cfg.blocked_sector) | (deg >= 360.0 - cfg.blocked_sector)
+        self._occluded = self.lidar.occlusion_mask(self.dev)
+        self._index = {a.name: i for i, a in enumerate(world.agents)}
+        self._init_state(batch_dim)
+        return world
+
+    def _lines(self, world: World, kind: str, segs: Tensor) -> list[Landmark]:
+        out = []
+        for k, ((x0, y0), (x1, y1)) in enumerate(segs.tolist()):
+            lm = Landmark(
+                name=f"{kind}_{k}", shape=Line(length=math.hypot(x1 - x0, y1 - y0)), collide=True, color=Color.BLACK
+            )
+            world.add_landmark(lm)
+            out.append(lm)
+        return out
+
+    def _build_places(self, walls: Tensor, n_obs: int) -> None:
+        """Grids of start, goal and obstacle places; robots on one region share its grid."""
+        r = self.spec.radius
+        routes = self.layout.routes
+        members: dict[tuple[str, Rect], list[int]] = {}
+        for i in range(self.n):
+            route = routes[i % len(routes)]
+            members.setdefault(("spawn", route.spawn), []).append(i)
+            members.setdefault(("goal", route.goal), []).append(i)
+        self.places = []
+        for (kind, rect), robots in members.items():
+            centres, jitter = _slots(rect, r, 2 * r + 0.1, walls)
+            if len(robots) > len(centres):
+                raise ValueError(
+                    f"n_agents={self.n} is more than layout {self.layout.name!r} can hold: its {kind} region "
+                    f"{list(rect)} fits {len(centres)} robot(s) of radius {r} m but {len(robots)} need it"
+                )
+            self.places.append((kind, torch.tensor(robots), centres.to(self.dev), jitter.to(self.dev)))
+        self.obstacle_places = None
+        if n_obs:
+            rmax = float(self.obs_radius.max())
+            centres, jitter = _slots(self.layout.obstacles.region, rmax, 2 * rmax + 2 * r, walls)
+            if n_obs > len(centres):
+                raise ValueError(
+                    f"n_obstacles must be at most {len(centres)} for layout {self.layout.name!r}, got {n_obs}"
+                )
+            self.obstacle_places = (centres.to(self.dev), jitter.to(self.dev))
+
+    def _init_state(self, b: int) -> None:
+        d, m, dev = len(self.door_entities), len(self.bar_entities), self.dev
+        self.t = torch.zeros(b, device=dev)
+        self.goals = torch.zeros(b, self.n, 2, device=dev)
+        self.obs_pos = torch.zeros(b, len(self.obstacle_entities), 2, device=dev)
+        self.door_period = torch.ones(b, d, device=dev)
+        self.door_phase = torch.zeros(b, d, device=dev)
+        self.door_frac = torch.zeros(b, d, device=dev)
+        self.door_open = torch.zeros(b, d, dtype=torch.bool, device=dev)
+        self.door_switch_in = torch.zeros(b, d, device=dev)
+        self.bar_period = torch.ones(b, m, device=dev)
+        self.bar_phase = torch.zeros(b, m, device=dev)
+        self.bar_offset = torch.zeros(b, m, device=dev)
+        self.time_to_goal = torch.zeros(b, self.n, device=dev)
+        self.success = torch.zeros(b, dtype=torch.bool, device=dev)
+        self.view: StepView | None = None
+
+    # ------------------------------------------------------------------ reset
+    def reset_world_at(self, env_index: int | None = None) -> None:
+        b = self.batch_dim if env_index is None else 1
+        idx = slice(None) if env_index is None else slice(env_index, env_index + 1)
+        dev = self.dev
+
+        starts = torch.zeros(b, self.n, 2, device=dev)
+        goals = torch.zeros(b, self.n, 2, device=dev)
+        for kind, robots, centres, jitter in self.places:
+            pick = torch.rand(b, len(centres), device=dev).argsort(-1)[:, : len(robots)]
+            where = centres[pick] + (2 * torch.rand(b, len(robots), 2, device=dev) - 1) * jitter
+            (starts if kind == "spawn" else goals)[:, robots.to(dev)] = where
+        heading = (2 * torch.rand(b, self.n, device=dev) - 1) * math.pi
+        self.goals[idx] = goals
+        for i, agent in enumerate(self.world.agents):
+            self._set(agent.set_pos, starts[:, i], env_index)
+            self._set(agent.set_rot, heading[:, i : i + 1], env_index)
+
+        if self.obstacle_places is not None:
+            centres, jitter = self.obstacle_places
+            k = len(self.obstacle_entities)
+            pick = torch.rand(b, len(centres), device=dev).argsort(-1)[:, :k]
+            self.obs_pos[idx] = centres[pick] + (2 * torch.rand(b, k, 2, device=dev) - 1) * jitter
+            for j, lm in enumerate(self.obstacle_entities):
+                self._set(lm.set_pos, self.obs_pos[idx][:, j], env_index)
+
+        for lm, seg in zip(self.wall_entities, self.walls, strict=True):
+            centre, rot = self._pose(seg)
+            self._set(lm.set_pos, centre.expand(b, 2), env_index)
+            self._set(lm.set_rot, rot.expand(b, 1), env_index)
+        for lm, seg in zip(self.door_entities, self.panels, strict=True):
+            self._set(lm.set_rot, self._pose(seg)[1].expand(b, 1), env_index)
+        for lm, seg in zip(self.bar_entities, self.bar0, strict=True):
+            self._set(lm.set_rot, self._pose(seg)[1].expand(b, 1), env_index)
+
+        cfg = self.cfg
+        d, m = len(self.door_entities), len(self.bar_entities)
+        if d:
+            lo = torch.tensor([(cfg.door_period or door.period)[0] for door in self.layout.doors], device=dev)
+            hi = torch.tensor([(cfg.door_period or door.period)[1] for door in self.layout.doors], device=dev)
+            frac = [
+                door.open_fraction if cfg.door_open_fraction is None else cfg.door_open_fraction
+                for door in self.layout.doors
+            ]
+            period = lo + (hi - lo) * torch.rand(b, d, device=dev)
+            self.door_period[idx] = period
+            self.door_phase[idx] = period * torch.rand(b, d, device=dev)
+            self.door_frac[idx] = torch.tensor(frac, device=dev).expand(b, d)
+            self.door_open[idx] = False
+        if m:
+            lo = torch.tensor([bar.period[0] for bar in self.layout.barriers], device=dev)
+            hi = torch.tensor([bar.period[1] for bar in self.layout.barriers], device=dev)
+            self.bar_period[idx] = lo + (hi - lo) * torch.rand(b, m, device=dev)
+            self.bar_phase[idx] = 2 * math.pi * torch.rand(b, m, device=dev)
+
+        self.t[idx] = 0.0
+        self.time_to_goal[idx] = 0.0
+        self.success[idx] = False
+        self._move_obstacles()
+        fresh = self._measure(previous=None)
+        if env_index is None or self.view is None:
+            self.view = fresh
+        else:
+            mask = torch.zeros(self.batch_dim, dtype=torch.bool, device=dev)
+            mask[env_index] = True
+            self.view = merge(mask, fresh, self.view)
+        self._publish(rewards=False)
+
+    def place(self, pos=None, heading=None, goal=None, obstacles=None) -> None:
+        """Put robots (and goals, obstacles) where you want them, in every environment.
+
+        ``pos`` [N, 2] or [B, N, 2] (m), ``heading`` [N] or [B, N] (rad), ``goal`` like
+        ``pos``, ``obstacles`` [O, 2] or [B, O, 2]. Velocities are zeroed and everything is
+        re-measured as after a reset (the clock keeps running), so the next observation,
+        info and step start from this placement. Meant for experiments and tests.
+        """
+
+        def batched(x, *tail: int) -> Tensor:
+            x = torch.as_tensor(x, dtype=torch.float32, device=self.dev)
+            return x.expand(self.batch_dim, *tail).clone()
+
+        if pos is not None:
+            pos = batched(pos, self.n, 2)
+        if heading is not None:
+            heading = batched(heading, self.n)
+        for i, agent in enumerate(self.world.agents):
+            if pos is not None:
+                agent.set_pos(pos[:, i], batch_index=None)
+            if heading is not None:
+                agent.set_rot(heading[:, i : i + 1], batch_index=None)
+            agent.set_vel(torch.zeros(self.batch_dim, 2, device=self.dev), batch_index=None)
+            agent.set_ang_vel(torch.zeros(self.batch_dim, 1, device=self.dev), batch_index=None)
+        if goal is not None:
+            self.goals = batched(goal, self.n, 2)
+        if obstacles is not None:
+            self.obs_pos = batched(obstacles, len(self.obstacle_entities), 2)
+            for j, lm in enumerate(self.obstacle_entities):
+                lm.set_pos(self.obs_pos[:, j], batch_index=None)
+        self.time_to_goal = torch.where(self.view.arrived, self.time_to_goal, self.t[:, None])
+        self._move_obstacles()
+        self.view = self._measure(previous=None)
+        self._publish(rewards=False)
+
+    @staticmethod
+    def _set(setter, value: Tensor, env_index: int | None) -> None:
+        setter(value if env_index is None else value[0], batch_index=env_index)
+
+    @staticmethod
+    def _pose(seg: Tensor) -> tuple[Tensor, Tensor]:
+        """Centre [2] and angle [1] (rad) of a segment [2, 2], as VMAS places a ``Line``."""
+        delta = seg[1] - seg[0]
+        return seg.mean(0), torch.atan2(delta[1], delta[0]).view(1)
+
+    # ------------------------------------------------------------------ stepping
+    def post_step(self) -> None:
+        self.t += self.cfg.dt
+        self._move_obstacles()
+        self.view = self._measure(previous=self.view)
+        self._publish(rewards=True)
+
+    def _move_obstacles(self) -> None:
+        """Doors and barriers at time ``t``; VMAS then collides robots with them."""
+        if self.door_entities:
+            phase = torch.remainder(self.t[:, None] + self.door_phase, self.door_period)
+            open_for = self.door_frac * self.door_period
+            scheduled = phase < open_for
+            opened = scheduled
+            if self.cfg.door_hold:
+                pos = self._robot_pos()
+                gap = point_segment_distance(pos, self.panels[None, :, 0], self.panels[None, :, 1])
+                occupied = (gap < self.spec.radius + _CLEARANCE).any(1)
+                opened = scheduled | (self.door_open & occupied)
+            self.door_open = opened
+            self.door_switch_in = torch.where(scheduled, open_for - phase, self.door_period - phase)
+            for k, lm in enumerate(self.door_entities):
+                centre = self.panels[k].mean(0)
+                parked = centre + _PARK + 10.0 * k
+                lm.set_pos(torch.where(opened[:, k : k + 1], parked, centre), batch_index=None)
+        if self.bar_entities:
+            self.bar_offset = self.bar_amp * torch.sin(2 * math.pi * self.t[:, None] / self.bar_period + self.bar_phase)
+            for k, lm in enumerate(self.bar_entities):
+                shift = self.bar_offset[:, k : k + 1] * self.bar_axis[k]
+                lm.set_pos(self.bar0[k].mean(0) + shift, batch_index=None)
+
+    def _robot_pos(self) -> Tensor:
+        return torch.stack([a.state.pos for a in self.world.agents], 1)
+
+    def segments(self) -> tuple[Tensor, Tensor, Tensor, int]:
+        """All segments now, [B, S, 2] ends ``a`` and ``b``, a validity mask [B, S], and the
+        number of leading static walls (the rest are doors, then barriers)."""
+        b = self.batch_dim
+        a = [self.walls[None, :, 0].expand(b, -1, -1), self.panels[None, :, 0].expand(b, -1, -1)]
+        e = [self.walls[None, :, 1].expand(b, -1, -1), self.panels[None, :, 1].expand(b, -1, -1)]
+        if self.bar_entities:
+            shift = self.bar_offset.unsqueeze(-1) * self.bar_axis
+            a.append(self.bar0[None, :, 0] + shift)
+            e.append(self.bar0[None, :, 1] + shift)
+        valid = torch.ones(b, sum(x.shape[1] for x in a), dtype=torch.bool, device=self.dev)
+        s0, d = len(self.walls), len(self.door_entities)
+        valid[:, s0 : s0 + d] = ~self.door_open
+        return torch.cat(a, 1), torch.cat(e, 1), valid, s0
+
+    def _measure(self, previous: StepView | None) -> StepView:
+        """Sense and measure everything for all environments and robots at once."""
+        cfg, r, agents = self.cfg, self.spec.radius, self.world.agents
+        pos = self._robot_pos()
+        heading = torch.cat([a.state.rot for a in agents], 1)
+        vel = torch.stack([a.state.vel for a in agents], 1)
+        turn_rate = torch.cat([a.state.ang_vel for a in agents], 1)
+        # VMAS's velocity is the step's chord, which points along the heading half a step ago
+        mid = heading - 0.5 * cfg.dt * turn_rate
+        speed = vel[..., 0] * mid.cos() + vel[..., 1] * mid.sin()
+
+        seg_a, seg_b, seg_valid, s0 = self.segments()
+        circles = torch.cat([self.obs_pos, pos], 1)
+        radii = torch.cat([self.obs_radius, torch.full((self.n,), r, device=self.dev)])
+        o = self.obs_pos.shape[1]
+        circle_valid = torch.ones(self.batch_dim, self.n, o + self.n, dtype=torch.bool, device=self.dev)
+        circle_valid[:, :, o:] = ~self._eye
+        true_ranges = cast(self.lidar, pos, heading, seg_a, seg_b, seg_valid, circles, radii, circle_valid)
+        lidar = corrupt(self.lidar, true_ranges, self._occluded)
+
+        seg_dist = point_segment_distance(pos, seg_a, seg_b).masked_fill(~seg_valid.unsqueeze(1), float("inf"))
+        contact_wall = (seg_dist[..., :s0] < r).any(-1)
+        touch_obstacle = (
+            torch.linalg.vector_norm(pos.unsqueeze(2) - self.obs_pos.unsqueeze(1), dim=-1) < r + self.obs_radius
+        )
+        contact_obstacle = (seg_dist[..., s0:] < r).any(-1) | touch_obstacle.any(-1)
+        pair = torch.cdist(pos, pos).masked_fill(self._eye, float("inf"))
+        contact_agent = (pair < 2 * r).any(-1)
+
+        dist = torch.linalg.vector_norm(self.goals - pos, dim=-1)
+        on_goal = dist < cfg.goal_radius
+        if previous is None:
+            prev_dist, arrived, newly = dist, on_goal, torch.zeros_like(on_goal)
+        else:
+            prev_dist = previous.dist
+            newly = on_goal & ~previous.arrived
+            arrived = previous.arrived | on_goal
+        front = true_ranges[..., self._front].amin(-1)
+        return StepView(
+            t=self.t.clone(),
+            pos=pos,
+            heading=heading,
+            speed=speed,
+            turn_rate=turn_rate,
+            goal=self.goals.clone(),
+            dist=dist,
+            prev_dist=prev_dist,
+            lidar=lidar,
+            front_range=front,
+            on_goal=on_goal,
+            arrived=arrived,
+            newly_arrived=newly,
+            contact_agent=contact_agent,
+            contact_wall=contact_wall,
+            contact_obstacle=contact_obstacle,
+            idle=idle_flags(speed, turn_rate, on_goal, cfg.idle_speed, cfg.idle_turn_rate),
+            blocked=blocked_flags(front, prev_dist - dist, on_goal, cfg.blocked_distance, cfg.idle_speed * cfg.dt),
+            dt=cfg.dt,
+        )
+
+    def _publish(self, rewards: bool) -> None:
+        """Turn the current view into observations, rewards, the global state and infos."""
+        v = self.view
+        self.time_to_goal = torch.where(v.arrived & (v.newly_arrived.logical_not()), self.time_to_goal, v.t[:, None])
+        self.success = self.success | v.on_goal.all(-1)
+        terms = weighted_terms(v, self.weights) if rewards else {k: torch.zeros_like(v.dist) for k in self.weights}
+        self.reward_terms = terms
+        self._reward = sum(terms.values())
+        self._obs = self._observations(v)
+        self._state = self._global_state(v)
+        flags = {
+            "on_goal": v.on_goal,
+            "arrived": v.arrived,
+            "time_to_goal": self.time_to_goal,
+            "collision_agent": v.contact_agent,
+            "collision_wall": v.contact_wall,
+            "collision_obstacle": v.contact_obstacle,
+            "idle": v.idle,
+            "blocked": v.blocked,
+            "success": self.success[:, None].expand(-1, self.n),
+        }
+        self.metrics = {k: x.float() for k, x in flags.items()}
+
+    def _observations(self, v: StepView) -> Tensor:
+        """Each robot's own view, [B, N, obs_dim]; see :meth:`observation_layout`."""
+        cos, sin = v.heading.cos(), v.heading.sin()
+
+        def to_body(d: Tensor) -> Tensor:  # world-frame offsets [..., 2] -> robot frame
+            c, s = cos.view(*cos.shape, *([1] * (d.dim() - 3))), sin.view(*sin.shape, *([1] * (d.dim() - 3)))
+            return torch.stack((c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]), -1)
+
+        goal = to_body(v.goal - v.pos)
+        bearing = torch.atan2(goal[..., 1], goal[..., 0])
+        parts = [v.lidar, v.dist[..., None], bearing.cos()[..., None], bearing.sin()[..., None]]
+        parts += [v.speed[..., None], v.turn_rate[..., None]]
+
+        if self.n > 1:
+            rel = v.pos.unsqueeze(1) - v.pos.unsqueeze(2)  # [B, N, N, 2]: j relative to i
+            d = torch.linalg.vector_norm(rel, dim=-1).masked_fill(self._eye, float("inf"))
+            nearest, j = d.min(-1)
+            seen = nearest <= self.cfg.neighbour_range
+            offset = torch.gather(rel, 2, j[..., None, None].expand(-1, -1, 1, 2)).squeeze(2)
+            nb = to_body(offset) * seen[..., None]
+            parts += [nb, seen[..., None].float()]
+        else:
+            parts.append(torch.zeros(*v.dist.shape, 3, device=self.dev))
+
+        if self.cfg.door_beacon:
+            if self.door_entities:
+                centres = self.panels.mean(1)  # [D, 2]
+                rel = centres[None, None] - v.pos.unsqueeze(2)  # [B, N, D, 2]
+                k = torch.linalg.vector_norm(rel, dim=-1).argmin(-1)  # [B, N]
+                off = torch.gather(rel, 2, k[..., None, None].expand(-1, -1, 1, 2)).squeeze(2)
+                is_open = torch.gather(self.door_open.float(), 1, k)
+                switch = torch.gather(self.door_switch_in, 1, k).clamp_min(0.0)
+                parts += [to_body(off), is_open[..., None], switch[..., None]]
+            else:
+                parts.append(torch.zeros(*v.dist.shape, 4, device=self.dev))
+        return torch.cat(parts, -1)
+
+    def observation_layout(self) -> dict[str, slice]:
+        """Where each quantity sits in a robot's observation vector."""
+        k = self.lidar.n_rays
+        names = [("lidar", k), ("goal_distance", 1), ("goal_bearing_cos_sin", 2), ("speed", 1), ("turn_rate", 1)]
+        names += [("neighbour_offset", 2), ("neighbour_seen", 1)]
+        if self.cfg.door_beacon:
+            names += [("door_offset", 2), ("door_open", 1), ("door_switch_in", 1)]
+        out, start = {}, 0
+        for name, size in names:
+            out[name] = slice(start, start + size)
+            start += size
+        return out
+
+    def _global_state(self, v: StepView) -> Tensor:
+        """Everything a centralised critic may use, [B, state_dim]: per robot x, y, cos, sin,
+        speed, turn rate, goal x, y; then door open flags, barrier offsets, obstacle positions."""
+        per_robot = torch.cat(
+            [
+                v.pos,
+                v.heading.cos()[..., None],
+                v.heading.sin()[..., None],
+                v.speed[..., None],
+                v.turn_rate[..., None],
+                v.goal,
+            ],
+            -1,
+        )
+        parts = [per_robot.flatten(1), self.door_open.float(), self.bar_offset, self.obs_pos.flatten(1)]
+        return torch.cat(parts, -1)
+
+    # ------------------------------------------------------------------ VMAS interface
+    def observation(self, agent: Agent) -> Tensor:
+        return self._obs[:, self._index[agent.name]]
+
+    def reward(self, agent: Agent) -> Tensor:
+        return self._reward[:, self._index[agent.name]]
+
+    def done(self) -> Tensor:
+        if self.cfg.terminate_on_success:
+            return self.success.clone()
+        return torch.zeros(self.batch_dim, dtype=torch.bool, device=self.dev)
+
+    def info(self, agent: Agent) -> dict[str, Tensor]:
+        i = self._index[agent.name]
+        out = {k: x[:, i] for k, x in self.metrics.items()}
+        out.update({f"reward_{k}": x[:, i] for k, x in self.reward_terms.items()})
+        out["state"] = self._state
+        return out
