@@ -15,6 +15,9 @@ dependencies:
       - pillow==13.0.0
       - pyyaml==6.0.4
       - tqdm==4.70.1
+      - hydra-core==1.3.8
+      - omegaconf==2.3.1
+      - tensorboard==2.22.0
       - pytest==9.0.3
       - ruff==0.17.7
       - -e .

@@ -3,6 +3,17 @@
 from .env import GlobalState, make_env, scenario_of
 from .policies import go_to_goal
 from .render import Renderer, render_frame, render_rollout
+from .training import (
+    TrainResult,
+    config,
+    evaluate,
+    list_pretrained,
+    load_checkpoint,
+    load_policy,
+    make_actor,
+    make_critic,
+    train,
+)
 from .world import (
     DEFAULT_REWARD_WEIGHTS,
     METRIC_KEYS,
@@ -22,6 +33,15 @@ from .world import (
 __version__ = "0.1.0"
 
 __all__ = [
+    "TrainResult",
+    "config",
+    "evaluate",
+    "list_pretrained",
+    "load_checkpoint",
+    "load_policy",
+    "make_actor",
+    "make_critic",
+    "train",
     "DEFAULT_REWARD_WEIGHTS",
     "METRIC_KEYS",
     "ROBOTS",

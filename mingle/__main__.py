@@ -1,9 +1,11 @@
-"""Command line: ``python -m mingle demo`` (more commands arrive with training).
+"""Command line.
 
-    python -m mingle demo --layout doors --n-agents 4 --steps 300 --out runs/demo
-
-builds a world, rolls out the scripted go-to-goal team in ``--num-envs`` environments,
-writes a GIF of the first one and prints (and saves) the episode metrics.
+python -m mingle demo --layout doors --n-agents 4 --out runs/demo
+    roll out the scripted go-to-goal team, write a GIF and the episode metrics
+python -m mingle train env.layout=intersection algo=ippo train.frames=300000 seed=3
+    train with Hydra-style overrides of mingle/configs/config.yaml; writes a run folder
+python -m mingle evaluate CHECKPOINT [env.layout=...] [--episodes 200] [--seed 10000]
+    evaluate a checkpoint (a file or a shipped name) with decentralised execution
 """
 
 from __future__ import annotations
@@ -48,6 +50,48 @@ def demo(args: argparse.Namespace) -> dict:
     return summary
 
 
+def train_command(args: argparse.Namespace) -> None:
+    from . import config, train
+
+    result = train(config(args.overrides))
+    last = result.history[-1]
+    print(f"run folder: {result.run_dir}\ncheckpoint: {result.checkpoint}")
+    reward = last["mean_episode_reward"]
+    print(f"{last['frames']:.0f} frames in {last['seconds']:.0f} s, mean episode reward {reward:.3f}")
+    if "success_rate" in last:
+        print(f"final success rate {last['success_rate']:.3f}, collision-free {last['collision_free_rate']:.3f}")
+
+
+def evaluate_command(args: argparse.Namespace) -> dict:
+    from omegaconf import OmegaConf
+
+    from . import evaluate, load_checkpoint, load_policy, make_env, render_rollout
+
+    data = load_checkpoint(args.checkpoint)
+    kwargs = dict(data["env_kwargs"])
+    if "scenario" in kwargs:
+        raise ValueError("evaluate works on Mingle worlds; this checkpoint was trained on a VMAS scenario")
+    for item in args.overrides:
+        key, _, value = item.partition("=")
+        if not key.startswith("env.") or not value:
+            raise ValueError(f"overrides must look like env.<option>=<value>, got {item!r}")
+        kwargs[key[4:]] = OmegaConf.from_dotlist([f"v={value}"]).v
+    num_envs = min(args.episodes, 100)
+    env = make_env(num_envs=num_envs, seed=args.seed, **kwargs)
+    policy = load_policy(args.checkpoint, env=env)
+    metrics = evaluate(policy, env, n_episodes=args.episodes, seed=args.seed)
+    width = max(len(k) for k in metrics)
+    print(f"{args.checkpoint} on {kwargs.get('layout')!r} with {kwargs.get('n_agents')} robots, seed {args.seed}")
+    for key, value in metrics.items():
+        print(f"  {key:<{width}}  {value:.3f}")
+    if args.gif:
+        render_rollout(make_env(num_envs=1, seed=args.seed, **kwargs), policy=policy, path=args.gif, show_lidar=False)
+        print(f"GIF: {args.gif}")
+    if args.out:
+        _write_json(Path(args.out), {"checkpoint": str(args.checkpoint), "env": kwargs, **metrics})
+    return metrics
+
+
 def main(argv: list[str] | None = None) -> int:
     from . import list_layouts
 
@@ -61,10 +105,23 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--policy", choices=["scripted", "random"], default="scripted")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default="runs/demo")
+    p = sub.add_parser("train", help="train MAPPO/IPPO; arguments are Hydra-style overrides")
+    p.add_argument("overrides", nargs="*", help="e.g. env.layout=intersection algo=ippo seed=3")
+    p = sub.add_parser("evaluate", help="evaluate a checkpoint with decentralised execution")
+    p.add_argument("checkpoint", help="a checkpoint file or a shipped name (see mingle.list_pretrained())")
+    p.add_argument("overrides", nargs="*", help="world changes, e.g. env.layout=intersection env.lidar_noise_std=0.01")
+    p.add_argument("--episodes", type=int, default=200)
+    p.add_argument("--seed", type=int, default=10_000, help="evaluation seeds start here (keep clear of training)")
+    p.add_argument("--gif", default="evaluation.gif", help="where to write a GIF of one episode ('' for none)")
+    p.add_argument("--out", default="", help="also write the metrics as JSON here")
     args = parser.parse_args(argv)
     try:
         if args.command == "demo":
             demo(args)
+        elif args.command == "train":
+            train_command(args)
+        else:
+            evaluate_command(args)
     except ValueError as err:
         parser.error(str(err))
     return 0

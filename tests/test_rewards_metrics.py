@@ -121,3 +121,12 @@ def test_summarize_counts_by_hand():
     out = summarize(td, dt=0.1, min_idle_s=0.3)
     assert out["collisions_agent_agent"] == pytest.approx(1.0)
     assert out["success_rate"] == 0.0
+
+
+def test_proximity_ramps_from_the_safety_margin_to_contact():
+    env, sc = make_world(layout="open", n_agents=1, reward={"proximity": 2.0}, safety_margin=0.1)
+    # clearance to the wall at x = 1.5: 1.5 - 0.105 - x
+    for x, expected in [(1.2, 0.0), (1.5 - 0.105 - 0.05, -1.0), (1.5 - 0.105 - 0.025, -1.5)]:
+        sc.place(pos=[[x, 0.0]], heading=[0.0], goal=[[-1.0, 0.0]])
+        assert sc.view.clearance[0, 0].item() == pytest.approx(1.5 - 0.105 - x, abs=1e-5)
+        assert step_terms(env, 0.0, 0.0)[1]["reward_proximity"] == pytest.approx(expected, abs=1e-4)

@@ -22,6 +22,7 @@ DEFAULT_REWARD_WEIGHTS: dict[str, float] = {
     "collision_wall": 1.0,  # per step in contact with a wall
     "collision_obstacle": 1.0,  # per step in contact with a door, barrier or obstacle
     "time": 0.01,  # per step spent away from the goal
+    "proximity": 0.0,  # per step, ramping up as clearance falls below safety_margin
 }
 
 
@@ -54,6 +55,7 @@ class WorldConfig:
         blocked_distance: a robot is blocked when something is this close (m, from its centre)
             within ``blocked_sector`` degrees either side of its heading and it makes less
             than ``idle_speed`` of progress towards its goal.
+        safety_margin: clearance (m) below which the ``proximity`` reward term starts to bite.
         reward: weights of the reward terms; missing terms keep their defaults.
     """
 
@@ -77,6 +79,7 @@ class WorldConfig:
     idle_turn_rate: float = 0.1
     blocked_distance: float = 0.3
     blocked_sector: float = 30.0
+    safety_margin: float = 0.1
     reward: Mapping[str, float] = field(default_factory=dict)
 
     @classmethod
@@ -89,7 +92,15 @@ class WorldConfig:
         return cls(**kwargs)
 
     def __post_init__(self) -> None:
-        positive = ("dt", "goal_radius", "neighbour_range", "idle_speed", "idle_turn_rate", "blocked_distance")
+        positive = (
+            "dt",
+            "safety_margin",
+            "goal_radius",
+            "neighbour_range",
+            "idle_speed",
+            "idle_turn_rate",
+            "blocked_distance",
+        )
         for name in positive:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or value <= 0:

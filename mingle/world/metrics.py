@@ -41,9 +41,11 @@ class StepView:
     contact_agent: Tensor
     contact_wall: Tensor
     contact_obstacle: Tensor
+    clearance: Tensor  # [B, N] gap (m) to the nearest wall, door, barrier, obstacle or robot
     idle: Tensor
     blocked: Tensor
     dt: float
+    safety_margin: float  # m
 
 
 def merge(mask: Tensor, new: StepView, old: StepView) -> StepView:
@@ -70,7 +72,7 @@ def blocked_flags(
     return ~on_goal & (front_range < blocked_distance) & (progress < min_progress)
 
 
-def summarize(rollout, dt: float = 0.1, min_idle_s: float = 2.0) -> dict[str, float]:
+def summarize(rollout, dt: float = 0.1, min_idle_s: float = 2.0, deadlock_s: float = 3.0) -> dict[str, float]:
     """Episode metrics from a rollout TensorDict [B, T] that starts at a reset.
 
     Each environment's episode runs to its first ``done`` (or to the end of the rollout).
@@ -78,7 +80,9 @@ def summarize(rollout, dt: float = 0.1, min_idle_s: float = 2.0) -> dict[str, fl
     mean time-to-goal (s) of robots that arrived, the share of robots that arrived,
     contacts begun per episode by type (counted for each robot involved), the share of
     episodes without any contact, and the mean number of robots per episode that were
-    idle, or blocked, for at least ``min_idle_s`` seconds in total (``dt``: control period, s).
+    idle, or blocked, for at least ``min_idle_s`` seconds in total (``dt``: control period, s),
+    and the deadlock rate: the share of episodes that end with some robot away from its goal
+    and idle or blocked for every step of the last ``deadlock_s`` seconds.
     """
     if dt <= 0 or min_idle_s < 0:
         raise ValueError(f"dt must be > 0 and min_idle_s >= 0 (s), got dt={dt}, min_idle_s={min_idle_s}")
@@ -101,6 +105,11 @@ def summarize(rollout, dt: float = 0.1, min_idle_s: float = 2.0) -> dict[str, fl
         begun = torch.cat([x[:, :1], (x[:, 1:] - x[:, :-1]).clamp(min=0)], 1)
         return begun.sum((1, 2))  # [B]
 
+    window = max(1, round(deadlock_s / dt))
+    back = (last[:, None] - torch.arange(window, device=done.device)).clamp_min(0)  # [B, W]
+    stuck_now = (flag("idle") + flag("blocked")).clamp(max=1)
+    stuck = stuck_now.gather(1, back[..., None].expand(-1, -1, stuck_now.shape[-1])).amin(1)  # [B, N]
+    deadlocked = ((stuck > 0) & ~final("on_goal").bool()).any(-1)
     reward = (rollout["next", "agents", "reward"].squeeze(-1) * live).sum(1)  # [B, N]
     arrived = final("arrived").bool()
     ttg = final("time_to_goal")
@@ -117,4 +126,5 @@ def summarize(rollout, dt: float = 0.1, min_idle_s: float = 2.0) -> dict[str, fl
         "collision_free_rate": (any_contact == 0).float().mean().item(),
         "idle_agents": ((flag("idle").sum(1) * dt) >= min_idle_s).sum(-1).float().mean().item(),
         "blocked_agents": ((flag("blocked").sum(1) * dt) >= min_idle_s).sum(-1).float().mean().item(),
+        "deadlock_rate": deadlocked.float().mean().item(),
     }

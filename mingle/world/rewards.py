@@ -13,10 +13,14 @@ term                          formula (per robot, per step)                  def
 ``collision_wall``            ``-w`` while touching a wall                      1
 ``collision_obstacle``        ``-w`` while touching a door/barrier/obstacle     1
 ``time``                      ``-w`` while away from the goal                   0.01
+``proximity``                 ``-w * clip(1 - c / m, 0, 1)``, c = clearance    0
+                              to the nearest thing (m), m = safety margin
 ============================  =============================================  =========
 
 ``progress`` is potential-based shaping with potential ``-w d``: summed over an episode
 it telescopes to ``w (d_0 - d_T)``, so it cannot be farmed by going back and forth.
+``proximity`` ramps from 0 at ``safety_margin`` (0.1 m) of clearance to ``-w`` at contact:
+it warns before a contact happens, which a per-contact penalty cannot.
 """
 
 from __future__ import annotations
@@ -54,6 +58,10 @@ def time(v: StepView) -> Tensor:
     return -(~v.on_goal).float()
 
 
+def proximity(v: StepView) -> Tensor:
+    return -(1.0 - v.clearance / v.safety_margin).clamp(0.0, 1.0)
+
+
 TERMS: dict[str, RewardTerm] = {
     "progress": progress,
     "goal": goal,
@@ -61,6 +69,7 @@ TERMS: dict[str, RewardTerm] = {
     "collision_wall": collision_wall,
     "collision_obstacle": collision_obstacle,
     "time": time,
+    "proximity": proximity,
 }
 POTENTIAL_BASED = frozenset({"progress"})
 

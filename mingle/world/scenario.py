@@ -371,14 +371,14 @@ class MingleScenario(BaseScenario):
         true_ranges = cast(self.lidar, pos, heading, seg_a, seg_b, seg_valid, circles, radii, circle_valid)
         lidar = corrupt(self.lidar, true_ranges, self._occluded)
 
-        seg_dist = point_segment_distance(pos, seg_a, seg_b).masked_fill(~seg_valid.unsqueeze(1), float("inf"))
-        contact_wall = (seg_dist[..., :s0] < r).any(-1)
-        touch_obstacle = (
-            torch.linalg.vector_norm(pos.unsqueeze(2) - self.obs_pos.unsqueeze(1), dim=-1) < r + self.obs_radius
-        )
-        contact_obstacle = (seg_dist[..., s0:] < r).any(-1) | touch_obstacle.any(-1)
-        pair = torch.cdist(pos, pos).masked_fill(self._eye, float("inf"))
-        contact_agent = (pair < 2 * r).any(-1)
+        # surface-to-surface gaps (m); a negative gap is a contact
+        seg_gap = point_segment_distance(pos, seg_a, seg_b).masked_fill(~seg_valid.unsqueeze(1), float("inf")) - r
+        obs_gap = torch.linalg.vector_norm(pos.unsqueeze(2) - self.obs_pos.unsqueeze(1), dim=-1) - r - self.obs_radius
+        agent_gap = torch.cdist(pos, pos).masked_fill(self._eye, float("inf")) - 2 * r
+        contact_wall = (seg_gap[..., :s0] < 0).any(-1)
+        contact_obstacle = (seg_gap[..., s0:] < 0).any(-1) | (obs_gap < 0).any(-1)
+        contact_agent = (agent_gap < 0).any(-1)
+        clearance = torch.cat([seg_gap, obs_gap, agent_gap], -1).amin(-1)
 
         dist = torch.linalg.vector_norm(self.goals - pos, dim=-1)
         on_goal = dist < cfg.goal_radius
@@ -406,9 +406,11 @@ class MingleScenario(BaseScenario):
             contact_agent=contact_agent,
             contact_wall=contact_wall,
             contact_obstacle=contact_obstacle,
+            clearance=clearance,
             idle=idle_flags(speed, turn_rate, on_goal, cfg.idle_speed, cfg.idle_turn_rate),
             blocked=blocked_flags(front, prev_dist - dist, on_goal, cfg.blocked_distance, cfg.idle_speed * cfg.dt),
             dt=cfg.dt,
+            safety_margin=cfg.safety_margin,
         )
 
     def _publish(self, rewards: bool) -> None:

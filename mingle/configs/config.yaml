@@ -1,0 +1,36 @@
+# The default experiment: MAPPO, 4 robots, the doors world. Compose with
+# mingle.config(["env.layout=intersection", "algo=ippo"]) or
+# python -m mingle train env.layout=intersection algo=ippo train.frames=300000 seed=3
+defaults:
+  - env: mingle
+  - algo: mappo
+  - _self_
+
+seed: 0
+device: cpu            # "cuda" where available; everything else follows it
+
+train:
+  frames: 3_000_000        # environment steps (team frames) in total
+  frames_per_batch: 24_000 # one PPO iteration: num_envs x max_steps = 80 x 300
+  epochs: 4                # passes over each batch
+  minibatch_size: 4_000    # frames per gradient step
+  lr: 3.0e-4
+  max_grad_norm: 1.0
+  gamma: 0.99
+  lmbda: 0.95              # GAE lambda
+  clip_epsilon: 0.2
+  entropy_coeff: 1.0e-3
+  critic_coeff: 1.0
+  normalize_advantage: true  # standardise advantages over the batch (not across robots)
+
+log:
+  dir: runs                # run folders go to <dir>/<name>
+  name: null               # default: <layout or scenario>-<algo>-seed<seed>-<time>
+  csv: true
+  tensorboard: true
+  wandb: false             # offline W&B run (needs `pip install wandb`)
+  progress: true           # tqdm bar
+  gif: true                # a GIF of the final policy
+  gif_steps: null          # default: one episode
+  checkpoint_every: 10     # iterations between checkpoints (the final one is always written)
+  eval_episodes: 0         # > 0: evaluate on unseen seeds at the end and store the table

@@ -1,0 +1,12 @@
+# The Mingle world. Every key except kind, num_envs and max_steps is passed to
+# mingle.make_env; any other WorldConfig field can be added with "+env.<field>=...".
+kind: mingle
+layout: doors
+n_agents: 4
+num_envs: 80              # environments simulated side by side
+max_steps: null           # null: the layout's own horizon (300 steps = 30 s for doors)
+robot: burger
+n_rays: 24
+lidar_noise_std: 0.0
+lidar_dropout: 0.0
+reward: {}                # weights of reward terms, e.g. {time: 0.05}

@@ -1,0 +1,7 @@
+# Any VMAS built-in scenario, for comparisons with the reference tutorial.
+# Extra scenario arguments: "+env.<name>=<value>".
+kind: vmas
+scenario: navigation
+n_agents: 3
+num_envs: 60
+max_steps: 100

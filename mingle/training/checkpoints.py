@@ -1,0 +1,107 @@
+"""Checkpoints: policy and critic weights (with their input statistics) and the config.
+
+Files are written atomically (a temporary file, then a rename), so an interrupted run
+never leaves a half-written checkpoint in place of a good one.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+from torchrl.envs import EnvBase
+
+from .models import OBS_KEY, make_actor
+
+FORMAT = "mingle-checkpoint/1"
+
+
+def atomic_save(obj: Any, path: str | Path) -> Path:
+    """``torch.save`` to ``path`` via a temporary file in the same folder."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    os.close(fd)
+    try:
+        torch.save(obj, tmp)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return path
+
+
+def save_checkpoint(path: str | Path, cfg: DictConfig, actor, critic, env_kwargs: dict, obs_dim: int, **extra) -> Path:
+    """Write a checkpoint that :func:`load_policy` can rebuild without the training code."""
+    payload = {
+        "format": FORMAT,
+        "config": OmegaConf.to_container(cfg, resolve=True),
+        "env_kwargs": env_kwargs,
+        "obs_dim": obs_dim,
+        "actor": actor.state_dict(),
+        "critic": critic.state_dict(),
+        **extra,
+    }
+    return atomic_save(payload, path)
+
+
+def _pretrained_dir() -> Path:
+    return Path(str(resources.files("mingle").joinpath("pretrained")))
+
+
+def list_pretrained() -> dict[str, dict]:
+    """Checkpoints shipped with the package: name -> ``mingle.make_env`` keyword arguments."""
+    out = {}
+    for path in sorted(_pretrained_dir().glob("*.pt")):
+        out[path.stem] = load_checkpoint(path)["env_kwargs"]
+    return out
+
+
+def _resolve(path_or_name: str | Path) -> Path:
+    path = Path(path_or_name)
+    if path.is_file():
+        return path
+    shipped = _pretrained_dir() / f"{path_or_name}.pt"
+    if shipped.is_file():
+        return shipped
+    names = sorted(p.stem for p in _pretrained_dir().glob("*.pt"))
+    raise ValueError(f"no checkpoint file {str(path_or_name)!r}, and no pretrained one of that name; shipped: {names}")
+
+
+def load_checkpoint(path_or_name: str | Path) -> dict:
+    """The raw checkpoint dictionary of a file or a shipped name."""
+    data = torch.load(_resolve(path_or_name), map_location="cpu", weights_only=True)
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise ValueError(f"{path_or_name!s} is not a Mingle checkpoint ({FORMAT})")
+    return data
+
+
+def load_policy(path_or_name: str | Path, env: EnvBase | None = None, device: str | torch.device = "cpu"):
+    """A ready decentralised actor from a checkpoint file or a shipped name (``"doors-4"``).
+
+    With ``env`` the actor is built for that environment, and a mismatch in observation
+    size is reported. The actor acts deterministically (the mode of its distribution)
+    unless an exploration type is set around it.
+    """
+    from .config import make_training_env
+
+    data = load_checkpoint(path_or_name)
+    cfg = OmegaConf.create(data["config"])
+    cfg.device = str(device)
+    if env is None:
+        env = make_training_env(cfg, num_envs=1)
+    obs_dim = env.observation_spec[OBS_KEY].shape[-1]
+    if obs_dim != data["obs_dim"]:
+        raise ValueError(
+            f"checkpoint {path_or_name!s} expects observations of size {data['obs_dim']} but this env gives "
+            f"{obs_dim}: build the env with the checkpoint's options (its 'env_kwargs': {data['env_kwargs']})"
+        )
+    actor = make_actor(env, cfg.algo, deterministic=True)
+    actor.load_state_dict(data["actor"])
+    return actor.to(device)

@@ -1,0 +1,196 @@
+"""MAPPO / IPPO training from TorchRL's parts: ``Collector``, ``ReplayBuffer``,
+``MAPPOLoss`` / ``IPPOLoss`` (PPO-Clip with multi-agent GAE) and its loggers.
+
+One iteration: collect ``frames_per_batch`` team frames with the current policy, compute
+advantages with GAE, run ``epochs`` passes of minibatch gradient steps, log, checkpoint.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import time
+from dataclasses import dataclass, field
+from datetime import datetime
+from pathlib import Path
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+from tensordict import TensorDictBase
+from torchrl.collectors import Collector
+from torchrl.data import LazyTensorStorage, ReplayBuffer, SamplerWithoutReplacement
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+from torchrl.modules import PopArtValueNorm
+from torchrl.objectives.multiagent import IPPOLoss, MAPPOLoss
+from tqdm.auto import tqdm
+
+from ..world.metrics import summarize
+from .checkpoints import save_checkpoint
+from .config import check_config, env_kwargs, make_training_env
+from .models import ACTION_KEY, LOG_PROB_KEY, OBS_KEY, VALUE_KEY, input_statistics, make_actor, make_critic
+from .runlog import RunLog, plot_history
+
+
+@dataclass
+class TrainResult:
+    """What :func:`train` hands back."""
+
+    policy: torch.nn.Module
+    critic: torch.nn.Module
+    run_dir: Path
+    checkpoint: Path
+    history: list[dict] = field(default_factory=list)
+
+
+def _run_name(cfg: DictConfig) -> str:
+    if cfg.log.name:
+        return str(cfg.log.name)
+    world = cfg.env.layout if cfg.env.kind == "mingle" else cfg.env.scenario
+    return f"{world}-{cfg.algo.name}-seed{cfg.seed}-{datetime.now():%Y%m%d-%H%M%S}"
+
+
+def _episode_metrics(batch: TensorDictBase, cfg: DictConfig, horizon: int | None, dt: float) -> dict[str, float]:
+    """World metrics of the episodes in a batch; exact when the batch holds whole episodes."""
+    done = batch["next", "done"]
+    out = {"mean_episode_reward": float("nan")}
+    if done.any():
+        out["mean_episode_reward"] = batch["next", "agents", "episode_reward"][done.squeeze(-1)].mean().item()
+    if cfg.env.kind != "mingle":
+        return out
+    b, t = batch.batch_size
+    if horizon and t % horizon == 0 and not OmegaConf.select(cfg, "env.terminate_on_success", default=False):
+        batch = batch.reshape(b, t // horizon, horizon).flatten(0, 1)  # whole, aligned episodes
+    return {**out, **summarize(batch, dt=dt)}
+
+
+def train(cfg: DictConfig) -> TrainResult:
+    """Train a team as configured (see :func:`mingle.config`) and write a run folder.
+
+    The folder ``<log.dir>/<name>`` holds ``config.yaml``, ``progress.csv``, TensorBoard
+    scalars, ``checkpoints/``, ``learning_curves.png`` and ``final.gif``.
+    """
+    check_config(cfg)
+    t, algo = cfg.train, cfg.algo
+    device = torch.device(cfg.device)
+    torch.manual_seed(cfg.seed)
+    env = make_training_env(cfg)
+    horizon = cfg.env.max_steps or env.base_env.max_steps
+    dt = env.base_env._env.scenario.cfg.dt if cfg.env.kind == "mingle" else env.base_env._env.world.dt
+
+    obs_norm = state_norm = None
+    if algo.normalise_obs:
+        obs_norm, state_norm = input_statistics(env, seed=cfg.seed)
+    actor = make_actor(env, algo, obs_norm)
+    critic = make_critic(env, algo, copy.deepcopy(obs_norm), state_norm)
+
+    loss_cls = MAPPOLoss if algo.critic == "centralised" else IPPOLoss
+    loss = loss_cls(
+        actor,
+        critic,
+        clip_epsilon=t.clip_epsilon,
+        entropy_coeff=t.entropy_coeff,
+        critic_coeff=t.critic_coeff,
+        normalize_advantage=t.normalize_advantage,
+        value_norm=PopArtValueNorm(shape=1, device=device) if algo.value_norm else None,
+        loss_critic_type="l2",
+    )
+    loss.set_keys(
+        reward=("agents", "reward"),
+        action=ACTION_KEY,
+        sample_log_prob=LOG_PROB_KEY,
+        value=VALUE_KEY,
+        done=("agents", "done"),
+        terminated=("agents", "terminated"),
+    )
+    loss.make_value_estimator(gamma=t.gamma, lmbda=t.lmbda)
+    optim = torch.optim.Adam(loss.parameters(), lr=t.lr)
+
+    collector = Collector(
+        env,
+        actor,
+        frames_per_batch=t.frames_per_batch,
+        total_frames=t.frames,
+        device=device,
+        storing_device=device,
+        exploration_type=ExplorationType.RANDOM,
+        auto_register_policy_transforms=False,  # the policy is memoryless: it needs no extra transforms
+    )
+    buffer = ReplayBuffer(
+        storage=LazyTensorStorage(t.frames_per_batch, device=device),
+        sampler=SamplerWithoutReplacement(),
+        batch_size=t.minibatch_size,
+    )
+    run = RunLog(Path(cfg.log.dir) / _run_name(cfg), cfg)
+    kwargs = env_kwargs(cfg) if cfg.env.kind == "mingle" else {"scenario": cfg.env.scenario}
+    obs_dim = env.observation_spec[OBS_KEY].shape[-1]
+    checkpoint = run.dir / "checkpoints" / "final.pt"
+    history: list[dict] = []
+    bar = tqdm(total=t.frames, unit="frames", disable=not cfg.log.progress, desc=run.dir.name)
+    start = tick = time.perf_counter()
+    frames = 0
+    try:
+        for iteration, batch in enumerate(collector):
+            collect_s = time.perf_counter() - tick
+            tick = time.perf_counter()
+            shape = batch.get_item_shape(("next", "agents", "reward"))
+            for key in ("done", "terminated"):  # the loss expects per-robot flags
+                batch.set(("next", "agents", key), batch.get(("next", key)).unsqueeze(-1).expand(shape))
+            with torch.no_grad():
+                loss.value_estimator(
+                    batch, params=loss.critic_network_params, target_params=loss.target_critic_network_params
+                )
+            buffer.extend(batch.reshape(-1))
+            sums = {"loss_objective": 0.0, "loss_critic": 0.0, "loss_entropy": 0.0, "entropy": 0.0}
+            steps = 0
+            for _ in range(t.epochs):
+                for _ in range(t.frames_per_batch // t.minibatch_size):
+                    parts = loss(buffer.sample())
+                    total = parts["loss_objective"] + parts["loss_critic"] + parts["loss_entropy"]
+                    total.backward()
+                    torch.nn.utils.clip_grad_norm_(loss.parameters(), t.max_grad_norm)
+                    optim.step()
+                    optim.zero_grad()
+                    for k in sums:
+                        sums[k] += parts[k].item()
+                    steps += 1
+            collector.update_policy_weights_()
+            train_s = time.perf_counter() - tick
+
+            frames += batch.numel()
+            row = {
+                "iteration": iteration,
+                "frames": frames,
+                "seconds": time.perf_counter() - start,
+                "collect_fps": batch.numel() / collect_s,
+                "train_fps": batch.numel() / train_s,
+                **_episode_metrics(batch, cfg, horizon, dt),
+                **{k: v / steps for k, v in sums.items()},
+            }
+            history.append(row)
+            run.log(row)
+            bar.update(batch.numel())
+            bar.set_postfix(
+                reward=f"{row['mean_episode_reward']:.2f}", success=f"{row.get('success_rate', math.nan):.2f}"
+            )
+            if cfg.log.checkpoint_every and (iteration + 1) % cfg.log.checkpoint_every == 0:
+                save_checkpoint(
+                    run.dir / "checkpoints" / "latest.pt", cfg, actor, critic, kwargs, obs_dim, frames=frames
+                )
+            tick = time.perf_counter()
+    finally:
+        bar.close()
+        collector.shutdown()
+        run.close()
+    save_checkpoint(checkpoint, cfg, actor, critic, kwargs, obs_dim, frames=frames, history=history)
+    plot_history(history, run.dir / "learning_curves.png", title=run.dir.name)
+    if cfg.log.gif and cfg.env.kind == "mingle":
+        _final_gif(cfg, actor, run.dir / "final.gif", cfg.log.gif_steps or horizon)
+    return TrainResult(actor, critic, run.dir, checkpoint, history)
+
+
+def _final_gif(cfg: DictConfig, actor, path: Path, steps: int) -> None:
+    from ..render import render_rollout
+
+    env = make_training_env(cfg, num_envs=1, seed=cfg.seed + 1)
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        render_rollout(env, policy=actor, steps=steps, path=path, show_lidar=False)

@@ -1,0 +1,82 @@
+"""The run folder: resolved config, CSV and TensorBoard scalars, learning-curve plots."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+
+class RunLog:
+    """Writes one row per training iteration to ``progress.csv`` (flushed at once) and to
+    TorchRL's TensorBoard logger (``tensorboard/``) and, optionally, an offline W&B run."""
+
+    def __init__(self, run_dir: Path, cfg: DictConfig) -> None:
+        self.dir = Path(run_dir)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        (self.dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+        self.loggers = []
+        if cfg.log.tensorboard:
+            from torchrl.record.loggers import TensorboardLogger
+
+            self.loggers.append(TensorboardLogger(exp_name="tensorboard", log_dir=str(self.dir)))
+        if cfg.log.wandb:
+            try:
+                from torchrl.record.loggers import WandbLogger
+
+                self.loggers.append(
+                    WandbLogger(exp_name=self.dir.name, offline=True, save_dir=str(self.dir), project="mingle")
+                )
+            except ImportError as err:
+                raise ValueError("log.wandb=true needs the wandb package: pip install wandb") from err
+        self._csv = open(self.dir / "progress.csv", "w", newline="") if cfg.log.csv else None
+        self._writer = None
+
+    def log(self, row: dict[str, float]) -> None:
+        step = int(row["frames"])
+        for logger in self.loggers:
+            for key, value in row.items():
+                if key != "frames" and isinstance(value, (int, float)) and math.isfinite(value):
+                    logger.log_scalar(key, float(value), step=step)
+        if self._csv is not None:
+            if self._writer is None:
+                self._writer = csv.DictWriter(self._csv, fieldnames=list(row))
+                self._writer.writeheader()
+            self._writer.writerow({k: row.get(k) for k in self._writer.fieldnames})
+            self._csv.flush()
+
+    def close(self) -> None:
+        if self._csv is not None:
+            self._csv.close()
+        for logger in self.loggers:
+            experiment = getattr(logger, "experiment", None)
+            if hasattr(experiment, "close"):
+                experiment.close()
+
+
+def plot_history(history: list[dict], path: Path, title: str = "") -> Path:
+    """Learning curves (reward, success, collision-free rate, collisions) against frames."""
+    from matplotlib.figure import Figure
+
+    frames = [h["frames"] for h in history]
+    panels = [
+        ("mean_episode_reward", "mean episode reward"),
+        ("success_rate", "success rate"),
+        ("collision_free_rate", "collision-free episodes"),
+        ("collisions_agent_agent", "robot-robot contacts / episode"),
+    ]
+    panels = [(k, label) for k, label in panels if k in history[0]]
+    fig = Figure(figsize=(4 * len(panels), 3.2), dpi=100)
+    for i, (key, label) in enumerate(panels):
+        ax = fig.add_subplot(1, len(panels), i + 1)
+        ax.plot(frames, [h[key] for h in history], color="tab:blue")
+        ax.set_xlabel("frames")
+        ax.set_title(label, fontsize=10)
+        ax.grid(alpha=0.3)
+    if title:
+        fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    fig.savefig(path)
+    return path

@@ -1,0 +1,178 @@
+"""Builders, a short training run and its artefacts, checkpoints, evaluation, config errors."""
+
+import pytest
+import torch
+from omegaconf import OmegaConf
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+import mingle
+from mingle.__main__ import main
+from mingle.training import checkpoints, make_training_env
+from mingle.training.evaluation import without_state
+
+SMALL = [
+    "env.layout=open",
+    "env.n_agents=2",
+    "env.num_envs=8",
+    "env.max_steps=40",
+    "train.frames_per_batch=320",
+    "train.minibatch_size=160",
+    "train.epochs=2",
+    "algo.num_cells=32",
+]
+
+
+def small(*extra):
+    return mingle.config([*SMALL, *extra])
+
+
+@pytest.mark.parametrize("algo", ["mappo", "ippo"])
+@pytest.mark.parametrize("critic_input", ["state", "observations"])
+@pytest.mark.parametrize("share", [True, False])
+def test_builders_shapes_and_keys(algo, critic_input, share):
+    cfg = small(
+        f"algo={algo}", f"algo.critic_input={critic_input}", f"algo.share_actor={share}", f"algo.share_critic={share}"
+    )
+    env = make_training_env(cfg, num_envs=3)
+    actor, critic = mingle.make_actor(env, cfg.algo), mingle.make_critic(env, cfg.algo)
+    assert actor.in_keys == [("agents", "observation")]
+    expected = [("agents", "observation")]
+    if algo == "mappo" and critic_input == "state":
+        expected.append("state")
+    assert critic.in_keys == expected
+    td = actor(env.reset())
+    assert td["agents", "action"].shape == (3, 2, 2)
+    assert (td["agents", "action"].abs() <= torch.tensor([0.22, 2.84])).all()
+    assert critic(td)["agents", "state_value"].shape == (3, 2, 1)
+    n_params = sum(p.numel() for p in actor.parameters())
+    shared = sum(p.numel() for p in mingle.make_actor(env, small("algo.share_actor=true").algo).parameters())
+    assert n_params == (shared if share else 2 * shared)
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs")
+    cfg = small("env.n_agents=1", "train.frames=3200", f"log.dir={out}", "log.name=t", "log.progress=false")
+    return mingle.train(cfg)
+
+
+def test_training_writes_every_artefact_and_improves(trained):
+    files = {p.relative_to(trained.run_dir).as_posix() for p in trained.run_dir.rglob("*") if p.is_file()}
+    for name in ("config.yaml", "progress.csv", "learning_curves.png", "final.gif", "checkpoints/final.pt"):
+        assert name in files
+    assert any(name.startswith("tensorboard/") for name in files)
+    assert trained.checkpoint.is_file()
+    assert len(trained.history) == 10
+    for key in ("frames", "seconds", "mean_episode_reward", "success_rate", "collisions_agent_wall", "idle_agents"):
+        assert key in trained.history[0]
+    assert trained.history[-1]["frames"] == 3200
+    lines = (trained.run_dir / "progress.csv").read_text().splitlines()
+    assert len(lines) == 11
+    first = sum(h["mean_episode_reward"] for h in trained.history[:3]) / 3
+    last = sum(h["mean_episode_reward"] for h in trained.history[-3:]) / 3
+    assert last > first + 0.5  # a single robot learns to approach its goal
+
+
+def test_same_seed_same_training(tmp_path, trained):
+    cfg = small("env.n_agents=1", "train.frames=640", f"log.dir={tmp_path}", "log.progress=false", "log.gif=false")
+    a = mingle.train(cfg).history
+    cfg.log.name = "again"
+    b = mingle.train(cfg).history
+    assert [h["mean_episode_reward"] for h in a] == [h["mean_episode_reward"] for h in b]
+
+
+def test_checkpoint_round_trip_gives_identical_actions(trained):
+    env = make_training_env(OmegaConf.create(OmegaConf.load(trained.run_dir / "config.yaml")), num_envs=4)
+    loaded = mingle.load_policy(trained.checkpoint, env=env)
+    td = env.reset()
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        a = trained.policy(td.clone())["agents", "action"]
+        b = loaded(td.clone())["agents", "action"]
+    assert torch.equal(a, b)
+    with torch.no_grad():  # no exploration type set: a loaded policy is deterministic by default
+        assert torch.equal(loaded(td.clone())["agents", "action"], b)
+
+
+def test_loading_into_a_world_of_another_observation_size_fails(trained):
+    env = mingle.make_env(layout="open", n_agents=1, num_envs=2, n_rays=12)
+    with pytest.raises(ValueError, match="expects observations of size 36 but this env gives 24"):
+        mingle.load_policy(trained.checkpoint, env=env)
+    with pytest.raises(ValueError, match="no checkpoint file"):
+        mingle.load_policy("no-such-team")
+
+
+def test_shipped_checkpoints_load_by_name(trained, monkeypatch, tmp_path):
+    (tmp_path / "open-1.pt").write_bytes(trained.checkpoint.read_bytes())
+    monkeypatch.setattr(checkpoints, "_pretrained_dir", lambda: tmp_path)
+    listed = mingle.list_pretrained()
+    assert listed == {"open-1": {"layout": "open", "n_agents": 1, "max_steps": 40, **_options()}}
+    env = mingle.make_env(num_envs=2, **listed["open-1"])
+    assert mingle.load_policy("open-1", env=env)(env.reset())["agents", "action"].shape == (2, 1, 2)
+
+
+def _options():
+    return {"robot": "burger", "n_rays": 24, "lidar_noise_std": 0.0, "lidar_dropout": 0.0, "reward": {}}
+
+
+class StandStill(torch.nn.Module):
+    def forward(self, td):
+        td["agents", "action"] = torch.zeros(*td["agents", "observation"].shape[:-1], 2)
+        return td
+
+
+def test_evaluation_of_a_scripted_policy_matches_a_hand_count():
+    env = mingle.make_env(layout="open", n_agents=1, num_envs=2, max_steps=50)
+    out = mingle.evaluate(StandStill(), env, n_episodes=5, seed=3)
+    assert out["episodes"] == 5
+    assert out["success_rate"] == 0.0 and out["arrival_rate"] == 0.0
+    assert out["mean_return"] == pytest.approx(-0.01 * 50)  # the time penalty, nothing else
+    assert out["idle_agents"] == 1.0 and out["deadlock_rate"] == 1.0
+    assert out["collision_free_rate"] == 1.0 and out["collisions_agent_agent"] == 0.0
+
+
+def test_the_actor_never_reads_the_global_state(trained):
+    env = make_training_env(OmegaConf.load(trained.run_dir / "config.yaml"), num_envs=3)
+    td = env.reset()
+    assert "state" not in without_state(env).reset().keys()
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        a = trained.policy(td.clone())["agents", "action"]
+        scrambled = td.clone()
+        scrambled["state"] = torch.randn_like(td["state"]) * 100
+        b = trained.policy(scrambled)["agents", "action"]
+        c = trained.policy(td.clone().exclude("state"))["agents", "action"]
+    assert torch.equal(a, b) and torch.equal(a, c)
+    assert mingle.evaluate(trained.policy, env, n_episodes=3)["episodes"] == 3
+
+
+def test_command_line_evaluate(trained, tmp_path, capsys):
+    gif = tmp_path / "e.gif"
+    main(["evaluate", str(trained.checkpoint), "env.n_agents=1", "--episodes", "2", "--gif", str(gif)])
+    printed = capsys.readouterr().out
+    assert "success_rate" in printed and "collision_free_rate" in printed
+    assert gif.is_file()
+
+
+def test_config_composes_groups_and_overrides():
+    cfg = mingle.config(["env.layout=intersection", "algo=ippo", "seed=3"])
+    assert (cfg.env.layout, cfg.algo.name, cfg.algo.critic, cfg.seed) == ("intersection", "ippo", "local", 3)
+    tutorial = mingle.config(["+experiment=tutorial"])
+    assert tutorial.env.scenario == "navigation" and tutorial.train.frames == 60_000
+    assert tutorial.algo.critic_input == "observations"
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("train.frames=0", "train.frames must be a positive integer"),
+        ("train.minibatch_size=100000", "train.minibatch_size"),
+        ("train.frames_per_batch=24040", "must be a multiple of env.num_envs"),
+        ("train.gamma=1.5", r"train.gamma must be in \(0.0, 1.0\]"),
+        ("algo.critic=shared", "algo.critic must be"),
+        ("algo.critic_input=pixels", "algo.critic_input must be"),
+        ("env=vmas", "VMAS scenarios have no global 'state'"),
+        ("device=gpu0", "device must be a torch device"),
+    ],
+)
+def test_bad_configuration_is_named(override, message):
+    with pytest.raises(ValueError, match=message):
+        mingle.config([override])
