@@ -1,11 +1,14 @@
 # Two commands set everything up on a fresh machine:
-#   make demo   build a world, roll out a scripted team, write a GIF and a metrics summary
-#   make test   lint, format check and the test suite
+#   make book   build the Jupyter Book (runs every chapter; MINGLE_FAST=1 for a quick build)
+#   make test   lint, format check, unit tests, every chapter and its student copy under nbval,
+#               and a strict (-W -n) build of the book's structure
 PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
+BIN    := $(VENV)/bin
+JB_FLAGS := -W -n --keep-going
 
-.PHONY: demo test lint bench clean
+.PHONY: book test lint unit nbval students book-check notebooks demo bench clean
 
 $(VENV)/.installed: pyproject.toml requirements-ci.txt
 	$(PYTHON) -m venv $(VENV)
@@ -16,15 +19,41 @@ $(VENV)/.installed: pyproject.toml requirements-ci.txt
 	$(PY) -m pip install -q --no-deps -e .
 	touch $@
 
-demo: $(VENV)/.installed
-	$(PY) -m mingle demo --layout doors --n-agents 4 --steps 300 --out runs/demo
+book: $(VENV)/.installed
+	MINGLE_STATIC=1 $(BIN)/jupyter-book build . $(JB_FLAGS)
+	@echo "open _build/html/index.html"
 
 lint: $(VENV)/.installed
-	$(VENV)/bin/ruff check .
-	$(VENV)/bin/ruff format --check .
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
 
-test: lint
+unit: $(VENV)/.installed
 	$(PY) -m pytest
+
+nbval: $(VENV)/.installed
+	MINGLE_FAST=1 MINGLE_STATIC=1 $(PY) -m pytest -p no:cacheprovider --nbval-lax notebooks/*.ipynb
+
+# student copies must run through, their checks reporting "not implemented yet"
+students: $(VENV)/.installed
+	rm -rf _build/students
+	$(PY) -m mingle student-copies _build/students
+	MINGLE_FAST=1 MINGLE_STATIC=1 $(PY) -m pytest -p no:cacheprovider --nbval-lax _build/students/*.ipynb
+
+# the book's structure, references and bibliography, without executing the chapters
+book-check: $(VENV)/.installed
+	mkdir -p _build
+	$(PY) -c "import yaml; c = yaml.safe_load(open('_config.yml')); c['execute']['execute_notebooks'] = 'off'; \
+	yaml.safe_dump(c, open('_build/_config_check.yml', 'w'))"
+	$(BIN)/jupyter-book build . --config _build/_config_check.yml --path-output _build/check $(JB_FLAGS)
+
+test: lint unit nbval students book-check
+
+# re-pair every chapter's .ipynb with its MyST text source after editing the .md
+notebooks: $(VENV)/.installed
+	$(BIN)/jupytext --sync notebooks/*.md
+
+demo: $(VENV)/.installed
+	$(PY) -m mingle demo --layout doors --n-agents 4 --out runs/demo
 
 bench: $(VENV)/.installed
 	$(PY) benchmarks/throughput.py

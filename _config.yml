@@ -1,6 +1,42 @@
-# Jupyter Book configuration (the book and its chapters are built from here).
-title: Mingle
+# Jupyter Book 1 configuration for the Mingle book.
+title: "Mingle: cooperative multi-robot RL"
 author: The Mingle authors
+copyright: "2026"
+logo: ""
 only_build_toc_files: true
+exclude_patterns: [".venv/*", "_build/*", "runs/*", "notebooks/*.md", "**/.ipynb_checkpoints", "**/.pytest_cache", ".pytest_cache/*", "README.md", "tests/*", "benchmarks/*", "mingle/*"]
+
+# The one place the repository's address is set: the launch buttons read it, and a
+# test checks that every chapter's Colab install cell uses it.
+repository:
+  url: https://github.com/mingle-rl/mingle
+  branch: main
+  path_to_book: ""
+
+launch_buttons:
+  colab_url: https://colab.research.google.com
+  notebook_interface: classic
+
+html:
+  use_repository_button: true
+  use_issues_button: false
+
 execute:
-  execute_notebooks: "off"
+  execute_notebooks: force   # `make book` runs every chapter (set MINGLE_FAST=1 for a quick build)
+  timeout: 1200
+  allow_errors: false
+
+parse:
+  myst_enable_extensions: [colon_fence, dollarmath, amsmath, deflist]
+
+bibtex_bibfiles:
+  - book/references.bib
+
+sphinx:
+  extra_extensions:
+    - sphinx_exercise
+  config:
+    bibtex_reference_style: author_year
+    html_show_copyright: false
+    nb_merge_streams: true
+    suppress_warnings: ["mystnb.unknown_mime_type"]

@@ -1,5 +1,6 @@
 """Mingle: a teaching kit for cooperative multi-robot reinforcement learning."""
 
+from . import exercises
 from .env import GlobalState, make_env, scenario_of
 from .policies import go_to_goal
 from .render import Renderer, render_frame, render_rollout
@@ -33,6 +34,7 @@ from .world import (
 __version__ = "0.1.0"
 
 __all__ = [
+    "exercises",
     "TrainResult",
     "config",
     "evaluate",

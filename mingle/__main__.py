@@ -58,6 +58,9 @@ def train_command(args: argparse.Namespace) -> None:
     print(f"run folder: {result.run_dir}\ncheckpoint: {result.checkpoint}")
     reward = last["mean_episode_reward"]
     print(f"{last['frames']:.0f} frames in {last['seconds']:.0f} s, mean episode reward {reward:.3f}")
+    collect = sum(h["collect_fps"] for h in result.history) / len(result.history)
+    update = sum(h["train_fps"] for h in result.history) / len(result.history)
+    print(f"throughput: collection {collect:,.0f} frames/s, update {update:,.0f} frames/s")
     if "success_rate" in last:
         print(f"final success rate {last['success_rate']:.3f}, collision-free {last['collision_free_rate']:.3f}")
 
@@ -114,10 +117,18 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=10_000, help="evaluation seeds start here (keep clear of training)")
     p.add_argument("--gif", default="evaluation.gif", help="where to write a GIF of one episode ('' for none)")
     p.add_argument("--out", default="", help="also write the metrics as JSON here")
+    p = sub.add_parser("student-copies", help="write the chapters with their solutions removed")
+    p.add_argument("outdir")
+    p.add_argument("--source", default="notebooks", help="folder of the instructor's .ipynb files")
     args = parser.parse_args(argv)
     try:
         if args.command == "demo":
             demo(args)
+        elif args.command == "student-copies":
+            from .students import write_student_copies
+
+            for path in write_student_copies(args.source, args.outdir):
+                print(path)
         elif args.command == "train":
             train_command(args)
         else:

@@ -77,6 +77,7 @@ def test_door_stays_open_while_a_robot_is_in_the_doorway():
     sc.place(pos=[[0.0, -0.65]], heading=[0.0])  # standing in the lower doorway
     drive(env, 0.0, 0.0, 25)  # t = 2.5 s
     assert sc.door_open[0].tolist() == [True, False]
+    assert sc.door_switch_in[0, 0].item() == 0.0  # held: it closes as soon as the doorway clears
     drive(env, 0.22, 0.0, 10)  # drives out of the doorway
     assert sc.door_open[0, 0].item() is False
 

@@ -188,3 +188,14 @@ def test_early_termination_resets_finished_environments_through_torchrl():
     assert td["next", "done"].squeeze(-1).tolist() == [True, False]
     _, td_next = env.step_and_maybe_reset(env.rand_action(td))
     assert sc.t.tolist() == pytest.approx([0.0, 0.2])  # env 0 restarted, env 1 ran on
+
+
+def test_a_narrow_strip_by_the_boundary_still_holds_robots():
+    strip = layout(
+        name="strip-test", routes=[{"spawn": [[-1.5, -1.0], [-1.2, 1.0]], "goal": [[1.2, -1.0], [1.5, 1.0]]}]
+    )
+    env = make_env(layout=strip, n_agents=4, num_envs=16, seed=0)
+    env.reset()
+    sc = scenario_of(env)
+    assert sc.metrics["collision_wall"].sum() == 0
+    assert bool((sc.view.pos[..., 0] >= -1.5 + 0.105).all())

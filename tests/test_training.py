@@ -176,3 +176,22 @@ def test_config_composes_groups_and_overrides():
 def test_bad_configuration_is_named(override, message):
     with pytest.raises(ValueError, match=message):
         mingle.config([override])
+
+
+def test_penalty_warmup_ramps_the_contact_weights():
+    from mingle.training.ppo import penalty_scale
+
+    cfg = small("train.frames=1000", "train.penalty_warmup=0.5", "train.penalty_start=0.2")
+    assert [penalty_scale(f, cfg) for f in (0, 250, 500, 900)] == pytest.approx([0.2, 0.6, 1.0, 1.0])
+    assert penalty_scale(0, small()) == 1.0  # no warm-up by default
+
+
+def test_wandb_without_the_package_is_explained(tmp_path):
+    try:
+        import wandb  # noqa: F401
+    except ImportError:
+        cfg = small("log.wandb=true", f"log.dir={tmp_path}", "train.frames=320", "log.progress=false")
+        with pytest.raises(ValueError, match="pip install wandb"):
+            mingle.train(cfg)
+    else:
+        pytest.skip("wandb is installed")

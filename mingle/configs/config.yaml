@@ -21,6 +21,8 @@ train:
   clip_epsilon: 0.2
   entropy_coeff: 1.0e-3
   critic_coeff: 1.0
+  penalty_warmup: 0.0       # share of training over which collision/proximity weights ramp up
+  penalty_start: 1.0        # their multiplier at the start of the ramp
   normalize_advantage: true  # standardise advantages over the batch (not across robots)
 
 log:

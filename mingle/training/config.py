@@ -67,6 +67,8 @@ def check_config(cfg: DictConfig) -> None:
     _in_range(cfg, "train.lmbda", 0.0, 1.0)
     _in_range(cfg, "train.clip_epsilon", 0.0, 1.0, open_low=True)
     _in_range(cfg, "train.entropy_coeff", 0.0, 1.0)
+    _in_range(cfg, "train.penalty_warmup", 0.0, 1.0)
+    _in_range(cfg, "train.penalty_start", 0.0, 1.0)
     _in_range(cfg, "train.max_grad_norm", 0.0, float("inf"), open_low=True)
     if cfg.env.kind not in ("mingle", "vmas"):
         raise ValueError(f"env.kind must be 'mingle' or 'vmas', got {cfg.env.kind!r}")

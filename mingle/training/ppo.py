@@ -63,6 +63,23 @@ def _episode_metrics(batch: TensorDictBase, cfg: DictConfig, horizon: int | None
     return {**out, **summarize(batch, dt=dt)}
 
 
+PENALTIES = ("collision_agent", "collision_wall", "collision_obstacle", "proximity")
+
+
+def penalty_scale(frames: int, cfg: DictConfig) -> float:
+    """Multiplier of the penalty terms' weights after ``frames`` frames.
+
+    Over the first ``train.penalty_warmup`` share of training it rises linearly from
+    ``train.penalty_start`` to 1: robots first learn where to go, then how to keep clear
+    (full penalties from the start teach them to keep still).
+    """
+    warmup = cfg.train.penalty_warmup * cfg.train.frames
+    if warmup <= 0 or frames >= warmup:
+        return 1.0
+    start = cfg.train.penalty_start
+    return start + (1.0 - start) * frames / warmup
+
+
 def train(cfg: DictConfig) -> TrainResult:
     """Train a team as configured (see :func:`mingle.config`) and write a run folder.
 
@@ -74,9 +91,20 @@ def train(cfg: DictConfig) -> TrainResult:
     device = torch.device(cfg.device)
     torch.manual_seed(cfg.seed)
     env = make_training_env(cfg)
+    scenario = env.base_env._env.scenario if cfg.env.kind == "mingle" else None
+    full_weights = dict(scenario.weights) if scenario is not None else {}
+
+    def set_penalties(frames: int) -> float:
+        scale = penalty_scale(frames, cfg)
+        for k in PENALTIES:
+            if scenario is not None and k in full_weights:
+                scenario.weights[k] = full_weights[k] * scale
+        return scale
+
     horizon = cfg.env.max_steps or env.base_env.max_steps
     dt = env.base_env._env.scenario.cfg.dt if cfg.env.kind == "mingle" else env.base_env._env.world.dt
 
+    set_penalties(0)
     obs_norm = state_norm = None
     if algo.normalise_obs:
         obs_norm, state_norm = input_statistics(env, seed=cfg.seed)
@@ -157,6 +185,7 @@ def train(cfg: DictConfig) -> TrainResult:
             train_s = time.perf_counter() - tick
 
             frames += batch.numel()
+            scale = set_penalties(frames)  # for the next batch
             row = {
                 "iteration": iteration,
                 "frames": frames,
@@ -165,6 +194,7 @@ def train(cfg: DictConfig) -> TrainResult:
                 "train_fps": batch.numel() / train_s,
                 **_episode_metrics(batch, cfg, horizon, dt),
                 **{k: v / steps for k, v in sums.items()},
+                "penalty_scale": scale,
             }
             history.append(row)
             run.log(row)

@@ -34,7 +34,8 @@ class WorldConfig:
         layout: a layout name (see :func:`mingle.list_layouts`), dict or :class:`Layout`.
         n_agents: robots in the team, at least 1 and at most what the spawn regions hold.
         robot: ``"burger"`` (default) or ``"waffle_pi"``; sets radius and speed limits.
-        dt: control period, 0.1 s (10 Hz, the rate of TurtleBot3's ``cmd_vel`` loop).
+        dt: control period, 0.1 s (10 Hz, the rate of TurtleBot3's ``cmd_vel`` loop). The LiDAR
+            is read every step, twice the LDS-01's 5 Hz, a simplification.
         n_rays: LiDAR beams kept from the LDS-01's 360 (24: one every 15 degrees).
         lidar_noise_std: Gaussian range noise (m); Gazebo's TurtleBot3 model uses 0.01.
         lidar_dropout: probability that a beam returns nothing (reads max range).
@@ -55,7 +56,11 @@ class WorldConfig:
         blocked_distance: a robot is blocked when something is this close (m, from its centre)
             within ``blocked_sector`` degrees either side of its heading and it makes less
             than ``idle_speed`` of progress towards its goal.
-        safety_margin: clearance (m) below which the ``proximity`` reward term starts to bite.
+        safety_margin: clearance (m) below which the ``proximity`` reward term starts to bite,
+            and that the safety filter keeps free.
+        safety_filter: cap each robot's forward speed from its own LiDAR scan so that it stops
+            ``safety_margin`` short of what lies ahead (see :mod:`mingle.world.safety`).
+        safety_gain: how fast (1/s) the filter lets a robot close the free distance.
         reward: weights of the reward terms; missing terms keep their defaults.
     """
 
@@ -80,6 +85,8 @@ class WorldConfig:
     blocked_distance: float = 0.3
     blocked_sector: float = 30.0
     safety_margin: float = 0.1
+    safety_filter: bool = False
+    safety_gain: float = 2.0
     reward: Mapping[str, float] = field(default_factory=dict)
 
     @classmethod

@@ -27,6 +27,7 @@ from .geometry import point_segment_distance
 from .layouts import Rect
 from .metrics import StepView, blocked_flags, idle_flags, merge
 from .rewards import weighted_terms
+from .safety import free_distance, limit_speed
 from .sensing import cast, corrupt
 
 #: Per-robot flags and measures in every step's info (all float; 1.0 means true).
@@ -45,24 +46,30 @@ _CLEARANCE = 0.02  # m kept free between a spawned body and any wall
 _PARK = 1000.0  # m: where an open door's panel waits, far outside every arena
 
 
-def _slots(rect: Rect, radius: float, pitch: float, walls: Tensor) -> tuple[Tensor, Tensor]:
+def _slots(rect: Rect, radius: float, pitch: float, walls: Tensor, half: tuple[float, float]) -> tuple[Tensor, Tensor]:
     """Centres of a grid of non-overlapping places in ``rect`` and each place's jitter (m).
 
-    A place is kept only if a body of ``radius`` jittered anywhere within it stays clear
-    of every wall, so sampled positions never start in contact.
+    The rectangle is first kept ``radius`` clear of the arena's boundary. A place is kept
+    only if a body of ``radius`` jittered anywhere within it (its corners, edge midpoints and
+    centre are tested) stays clear of every wall, so sampled positions never start in contact.
     """
+    edge = radius + _CLEARANCE
     (x0, y0), (x1, y1) = rect
-    w, h = x1 - x0, y1 - y0
+    x0, y0 = max(x0, -half[0] + edge), max(y0, -half[1] + edge)
+    x1, y1 = min(x1, half[0] - edge), min(y1, half[1] - edge)
+    w, h = max(x1 - x0, 0.0), max(y1 - y0, 0.0)
     nx, ny = max(1, int(w // pitch)), max(1, int(h // pitch))
     sx, sy = w / nx, h / ny
-    jx = max(0.0, min(sx / 2, (sx - 2 * radius - _CLEARANCE) / 2)) if nx > 1 else max(0.0, w / 2)
-    jy = max(0.0, min(sy / 2, (sy - 2 * radius - _CLEARANCE) / 2)) if ny > 1 else max(0.0, h / 2)
+    jx = max(0.0, min(sx / 2, (sx - 2 * radius - _CLEARANCE) / 2)) if nx > 1 else w / 2
+    jy = max(0.0, min(sy / 2, (sy - 2 * radius - _CLEARANCE) / 2)) if ny > 1 else h / 2
     xs = x0 + (torch.arange(nx) + 0.5) * sx
     ys = y0 + (torch.arange(ny) + 0.5) * sy
     centres = torch.cartesian_prod(xs, ys).float()
     jitter = torch.tensor([jx, jy])
-    clear = point_segment_distance(centres, walls[:, 0], walls[:, 1]).amin(-1)
-    keep = clear >= radius + _CLEARANCE + float(jitter.norm())
+    offsets = torch.cartesian_prod(torch.tensor([-1.0, 0.0, 1.0]), torch.tensor([-1.0, 0.0, 1.0])) * jitter
+    probes = (centres[:, None] + offsets[None]).reshape(-1, 2)
+    clear = point_segment_distance(probes, walls[:, 0], walls[:, 1]).amin(-1).view(len(centres), -1).amin(-1)
+    keep = clear >= edge
     return centres[keep], jitter
 
 
@@ -130,6 +137,7 @@ class MingleScenario(BaseScenario):
         deg = torch.rad2deg(self.lidar.beam_angles(self.dev))
         self._front = (deg <= cfg.blocked_sector) | (deg >= 360.0 - cfg.blocked_sector)
         self._occluded = self.lidar.occlusion_mask(self.dev)
+        self._beams = self.lidar.beam_angles(self.dev)
         self._index = {a.name: i for i, a in enumerate(world.agents)}
         self._init_state(batch_dim)
         return world
@@ -155,7 +163,7 @@ class MingleScenario(BaseScenario):
             members.setdefault(("goal", route.goal), []).append(i)
         self.places = []
         for (kind, rect), robots in members.items():
-            centres, jitter = _slots(rect, r, 2 * r + 0.1, walls)
+            centres, jitter = _slots(rect, r, 2 * r + 0.1, walls, self.layout.half_size)
             if len(robots) > len(centres):
                 raise ValueError(
                     f"n_agents={self.n} is more than layout {self.layout.name!r} can hold: its {kind} region "
@@ -165,7 +173,7 @@ class MingleScenario(BaseScenario):
         self.obstacle_places = None
         if n_obs:
             rmax = float(self.obs_radius.max())
-            centres, jitter = _slots(self.layout.obstacles.region, rmax, 2 * rmax + 2 * r, walls)
+            centres, jitter = _slots(self.layout.obstacles.region, rmax, 2 * rmax + 2 * r, walls, self.layout.half_size)
             if n_obs > len(centres):
                 raise ValueError(
                     f"n_obstacles must be at most {len(centres)} for layout {self.layout.name!r}, got {n_obs}"
@@ -303,6 +311,19 @@ class MingleScenario(BaseScenario):
         return seg.mean(0), torch.atan2(delta[1], delta[0]).view(1)
 
     # ------------------------------------------------------------------ stepping
+    def process_action(self, agent: Agent) -> None:
+        """With ``safety_filter``, cap each robot's commanded speed from its own last scan."""
+        if not self.cfg.safety_filter:
+            return
+        i = self._index[agent.name]
+        if i == 0:  # one batched computation per step, for all robots
+            ahead, behind = free_distance(self.view.lidar, self._beams, self.spec.radius, self.cfg.safety_margin)
+            self._free = ahead, behind
+        ahead, behind = self._free
+        u = agent.action.u
+        limited = limit_speed(u[:, 0], ahead[:, i], behind[:, i], self.cfg.safety_margin, self.cfg.safety_gain)
+        agent.action.u = torch.stack((limited, u[:, 1]), -1)
+
     def post_step(self) -> None:
         self.t += self.cfg.dt
         self._move_obstacles()
@@ -322,7 +343,9 @@ class MingleScenario(BaseScenario):
                 occupied = (gap < self.spec.radius + _CLEARANCE).any(1)
                 opened = scheduled | (self.door_open & occupied)
             self.door_open = opened
-            self.door_switch_in = torch.where(scheduled, open_for - phase, self.door_period - phase)
+            # a door held open past its schedule closes as soon as its doorway is clear
+            switch = torch.where(scheduled, open_for - phase, self.door_period - phase)
+            self.door_switch_in = torch.where(opened & ~scheduled, torch.zeros_like(switch), switch)
             for k, lm in enumerate(self.door_entities):
                 centre = self.panels[k].mean(0)
                 parked = centre + _PARK + 10.0 * k

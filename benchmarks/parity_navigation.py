@@ -1,0 +1,291 @@
+"""Parity with the TorchRL multi-agent PPO tutorial: VMAS ``navigation``, 3 agents.
+
+Two trainings run one after the other in this process, on the same machine, with the same
+seed (``torch.manual_seed`` and the VMAS seed) and the tutorial's hyperparameters
+(iterations of 6,000 frames from 60 environments of 100 steps, 30 epochs of minibatches
+of 400, lr 3e-4, clip 0.2, gamma 0.99, GAE lambda 0.9, entropy 1e-4, shared 2x256 Tanh
+networks, a centralised critic):
+
+* **reference**: a self-contained re-implementation of the tutorial "Multi-Agent
+  Reinforcement Learning (PPO) with TorchRL" (``ClipPPOLoss`` + GAE, ``Collector``,
+  ``ReplayBuffer``), written against torchrl 0.14;
+* **helpers**: ``mingle.train(mingle.config(["+experiment=tutorial", ...]))``.
+
+The metric is the tutorial's: the mean of ``("next", "agents", "episode_reward")`` at the
+done steps of each batch. The table gives each run's final and best value, its wall time
+(environment and model construction included; for the helpers also their run folder,
+checkpoints and plot), its frames per second and the time of its training loop alone;
+then the difference and a parity verdict (on the means when there are several seeds).
+
+    PYTHONPATH=. python benchmarks/parity_navigation.py --plot /tmp/parity.png
+    PYTHONPATH=. python benchmarks/parity_navigation.py --seeds 3 --iters 5
+
+On a machine busy with other jobs, ``--threads 1`` avoids oversubscribing the cores: there
+PyTorch's thread pool can make every gradient step several times slower.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+import time
+from dataclasses import dataclass
+
+import torch
+from tensordict.nn import NormalParamExtractor, TensorDictModule
+from torchrl.collectors import Collector
+from torchrl.data import LazyTensorStorage, ReplayBuffer, SamplerWithoutReplacement
+from torchrl.envs import RewardSum, TransformedEnv
+from torchrl.envs.libs.vmas import VmasEnv
+from torchrl.modules import MultiAgentMLP, ProbabilisticActor, TanhNormal
+from torchrl.objectives import ClipPPOLoss, ValueEstimators
+
+import mingle
+
+# The tutorial's hyperparameters.
+FRAMES_PER_BATCH = 6_000
+NUM_EPOCHS = 30
+MINIBATCH_SIZE = 400
+LR = 3e-4
+MAX_GRAD_NORM = 1.0
+CLIP_EPSILON = 0.2
+GAMMA = 0.99
+LMBDA = 0.9
+ENTROPY_COEFF = 1e-4
+MAX_STEPS = 100
+NUM_ENVS = FRAMES_PER_BATCH // MAX_STEPS  # 60
+N_AGENTS = 3
+
+
+@dataclass
+class Run:
+    """One training: the reward curve (one value per iteration) and its cost."""
+
+    name: str
+    seed: int
+    rewards: list[float]
+    frames: int
+    seconds: float  # the whole call
+    loop_seconds: float  # the training loop alone (collection and updates)
+
+    @property
+    def final(self) -> float:
+        return self.rewards[-1]
+
+    @property
+    def best(self) -> float:
+        return max(self.rewards)
+
+    def columns(self) -> tuple[float, float, float, float, float]:
+        """Final reward, best reward, wall time, frames per second, loop time."""
+        return self.final, self.best, self.seconds, self.frames / self.seconds, self.loop_seconds
+
+
+def reference(seed: int, iters: int, device: str) -> Run:
+    """The tutorial's MAPPO training loop, step for step."""
+    start = time.perf_counter()
+    torch.manual_seed(seed)
+    env = VmasEnv(
+        scenario="navigation",
+        num_envs=NUM_ENVS,
+        continuous_actions=True,
+        max_steps=MAX_STEPS,
+        device=device,
+        seed=seed,
+        n_agents=N_AGENTS,
+    )
+    env = TransformedEnv(env, RewardSum(in_keys=[env.reward_key], out_keys=[("agents", "episode_reward")]))
+    obs_dim = env.observation_spec["agents", "observation"].shape[-1]
+    action_spec = env.full_action_spec_unbatched[env.action_key]
+
+    def mlp(n_out: int, centralised: bool) -> MultiAgentMLP:
+        return MultiAgentMLP(
+            n_agent_inputs=obs_dim,
+            n_agent_outputs=n_out,
+            n_agents=env.n_agents,
+            centralized=centralised,
+            share_params=True,
+            device=device,
+            depth=2,
+            num_cells=256,
+            activation_class=torch.nn.Tanh,
+        )
+
+    # Decentralised actor: a TanhNormal over each agent's 2-D force, from its own observation.
+    policy = ProbabilisticActor(
+        module=TensorDictModule(
+            torch.nn.Sequential(mlp(2 * action_spec.shape[-1], centralised=False), NormalParamExtractor()),
+            in_keys=[("agents", "observation")],
+            out_keys=[("agents", "loc"), ("agents", "scale")],
+        ),
+        spec=env.full_action_spec_unbatched,
+        in_keys=[("agents", "loc"), ("agents", "scale")],
+        out_keys=[env.action_key],
+        distribution_class=TanhNormal,
+        distribution_kwargs={"low": action_spec.space.low, "high": action_spec.space.high},
+        return_log_prob=True,
+        log_prob_key=("agents", "sample_log_prob"),
+    )
+    # Centralised critic (MAPPO): every agent's value from all observations.
+    critic = TensorDictModule(
+        mlp(1, centralised=True), in_keys=[("agents", "observation")], out_keys=[("agents", "state_value")]
+    )
+
+    collector = Collector(
+        env,
+        policy,
+        device=device,
+        storing_device=device,
+        frames_per_batch=FRAMES_PER_BATCH,
+        total_frames=FRAMES_PER_BATCH * iters,
+    )
+    buffer = ReplayBuffer(
+        storage=LazyTensorStorage(FRAMES_PER_BATCH, device=device),
+        sampler=SamplerWithoutReplacement(),
+        batch_size=MINIBATCH_SIZE,
+    )
+    loss_module = ClipPPOLoss(
+        actor_network=policy,
+        critic_network=critic,
+        clip_epsilon=CLIP_EPSILON,
+        entropy_coeff=ENTROPY_COEFF,
+        normalize_advantage=False,  # standardising would mix the agent dimension in
+    )
+    loss_module.set_keys(
+        reward=env.reward_key,
+        action=env.action_key,
+        sample_log_prob=("agents", "sample_log_prob"),
+        value=("agents", "state_value"),
+        done=("agents", "done"),
+        terminated=("agents", "terminated"),
+    )
+    loss_module.make_value_estimator(ValueEstimators.GAE, gamma=GAMMA, lmbda=LMBDA)
+    gae = loss_module.value_estimator
+    optim = torch.optim.Adam(loss_module.parameters(), LR)
+
+    rewards: list[float] = []
+    frames = 0
+    loop_start = time.perf_counter()
+    for batch in collector:
+        # The value estimator wants per-agent done flags, shaped like the reward.
+        shape = batch.get_item_shape(("next", env.reward_key))
+        for key in ("done", "terminated"):
+            batch.set(("next", "agents", key), batch.get(("next", key)).unsqueeze(-1).expand(shape))
+        with torch.no_grad():
+            gae(batch, params=loss_module.critic_network_params, target_params=loss_module.target_critic_network_params)
+        buffer.extend(batch.reshape(-1))
+        for _ in range(NUM_EPOCHS):
+            for _ in range(FRAMES_PER_BATCH // MINIBATCH_SIZE):
+                parts = loss_module(buffer.sample())
+                loss = parts["loss_objective"] + parts["loss_critic"] + parts["loss_entropy"]
+                loss.backward()
+                torch.nn.utils.clip_grad_norm_(loss_module.parameters(), MAX_GRAD_NORM)
+                optim.step()
+                optim.zero_grad()
+        collector.update_policy_weights_()
+        done = batch.get(("next", "agents", "done"))
+        rewards.append(batch.get(("next", "agents", "episode_reward"))[done].mean().item())
+        frames += batch.numel()
+    loop_seconds = time.perf_counter() - loop_start
+    collector.shutdown()
+    return Run("reference", seed, rewards, frames, time.perf_counter() - start, loop_seconds)
+
+
+def helpers(seed: int, iters: int, device: str) -> Run:
+    """``mingle.train`` with the kit's ``tutorial`` experiment."""
+    with tempfile.TemporaryDirectory(prefix="mingle-parity-") as log_dir:
+        cfg = mingle.config(
+            [
+                "+experiment=tutorial",
+                f"seed={seed}",
+                f"device={device}",
+                f"train.frames={FRAMES_PER_BATCH * iters}",
+                f"log.dir={log_dir}",
+                "log.progress=false",
+                "log.gif=false",
+                "log.tensorboard=false",
+            ]
+        )
+        start = time.perf_counter()
+        result = mingle.train(cfg)
+        seconds = time.perf_counter() - start
+    rewards, last = [h["mean_episode_reward"] for h in result.history], result.history[-1]
+    return Run("helpers", seed, rewards, last["frames"], seconds, last["seconds"])
+
+
+def print_table(runs: list[Run]) -> None:
+    def row(name: str, seed: object, final: float, best: float, seconds: float, fps: float, loop: float) -> None:
+        print(f"{name:<10} {seed!s:>5} {final:>13.3f} {best:>8.3f} {seconds:>9.1f} {fps:>9.0f} {loop:>9.1f}")
+
+    print(f"{'run':<10} {'seed':>5} {'final reward':>13} {'best':>8} {'wall (s)':>9} {'frames/s':>9} {'loop (s)':>9}")
+    for r in runs:
+        row(r.name, r.seed, *r.columns())
+    if len({r.seed for r in runs}) > 1:
+        for name in ("reference", "helpers"):
+            columns = zip(*(r.columns() for r in runs if r.name == name), strict=True)
+            row(name, "mean", *(statistics.mean(c) for c in columns))
+
+
+def plot(runs: list[Run], path: str) -> None:
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6, 4), dpi=100)
+    ax = fig.add_subplot()
+    colours = {"reference": "tab:gray", "helpers": "tab:blue"}
+    for r in runs:
+        label = f"{r.name} (seed {r.seed})"
+        ax.plot(range(1, len(r.rewards) + 1), r.rewards, marker="o", color=colours[r.name], alpha=0.8, label=label)
+    ax.set_xlabel("training iteration (6,000 frames)")
+    ax.set_ylabel("mean episode reward")
+    ax.set_title("VMAS navigation, 3 agents: TorchRL tutorial vs mingle helpers", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seed", type=int, default=0, help="the seed of a single-seed comparison")
+    parser.add_argument("--seeds", type=int, default=1, help="N > 1: repeat over seeds 0..N-1")
+    parser.add_argument("--iters", type=int, default=10, help="training iterations of 6,000 frames")
+    parser.add_argument("--threads", type=int, default=2, help="torch.set_num_threads")
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--plot", default=None, metavar="PATH", help="write both reward curves to this PNG")
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    seeds = list(range(args.seeds)) if args.seeds > 1 else [args.seed]
+
+    print(
+        f"VMAS navigation, {N_AGENTS} agents, {args.iters} iterations x {FRAMES_PER_BATCH} frames, "
+        f"seeds {seeds}, {args.threads} threads, {args.device}"
+    )
+    runs: list[Run] = []
+    for seed in seeds:
+        for train in (reference, helpers):
+            run = train(seed, args.iters, args.device)
+            runs.append(run)
+            curve = " ".join(f"{x:.2f}" for x in run.rewards)
+            print(f"  {run.name:<9} seed {seed}: {run.seconds:6.1f} s, reward per iteration: {curve}", flush=True)
+
+    print()
+    print_table(runs)
+    ref = [r for r in runs if r.name == "reference"]
+    mine = [r for r in runs if r.name == "helpers"]
+    ref_final, mine_final = statistics.mean(r.final for r in ref), statistics.mean(r.final for r in mine)
+    ratio = statistics.mean(r.seconds for r in mine) / statistics.mean(r.seconds for r in ref)
+    mean = "mean " if len(seeds) > 1 else ""
+    print(f"\n{mean}final reward, helpers - reference: {mine_final - ref_final:+.3f}")
+    if len(seeds) > 1:
+        per_seed = ", ".join(f"seed {a.seed}: {b.final - a.final:+.3f}" for a, b in zip(ref, mine, strict=True))
+        print(f"per seed: {per_seed}")
+    print(f"wall time, helpers / reference: {ratio:.2f}")
+    print("PARITY: helpers >= reference" if mine_final >= ref_final else "PARITY NOT REACHED")
+    if args.plot:
+        plot(runs, args.plot)
+        print(f"reward curves: {args.plot}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,62 @@
+"""Train the shipped ``doors-4`` team and judge it on unseen seeds.
+
+Trains MAPPO with the default configuration (4 robots, ``doors``) on this machine,
+evaluates the final policy on 200 episodes whose seeds training never used, prints
+frames, wall time and the evaluation table, and with ``--ship`` copies the checkpoint
+to ``mingle/pretrained/doors-4.pt`` (plus its evaluation card ``doors-4.json``).
+
+    python benchmarks/train_doors.py --ship
+    python benchmarks/train_doors.py train.frames=1000000     # any config override
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from pathlib import Path
+
+import torch
+
+import mingle
+
+PRETRAINED = Path(__file__).resolve().parents[1] / "mingle" / "pretrained"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("overrides", nargs="*", help="config overrides, e.g. train.frames=2000000")
+    parser.add_argument("--episodes", type=int, default=200)
+    parser.add_argument("--eval-seed", type=int, default=10_000, help="first evaluation seed (training uses cfg.seed)")
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--name", default="doors-4")
+    parser.add_argument("--ship", action="store_true", help="copy the checkpoint into mingle/pretrained/")
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+
+    cfg = mingle.config(["log.name=" + args.name, *args.overrides])
+    result = mingle.train(cfg)
+    last = result.history[-1]
+    kwargs = mingle.load_checkpoint(result.checkpoint)["env_kwargs"]
+    env = mingle.make_env(num_envs=100, seed=args.eval_seed, **kwargs)
+    metrics = mingle.evaluate(mingle.load_policy(result.checkpoint, env=env), env, args.episodes, seed=args.eval_seed)
+
+    frames, seconds = last["frames"], last["seconds"]
+    print(f"\ntrained {frames:,.0f} frames in {seconds:.0f} s ({frames / seconds:.0f} frames/s)")
+    collect = sum(h["collect_fps"] for h in result.history) / len(result.history)
+    update = sum(h["train_fps"] for h in result.history) / len(result.history)
+    print(f"throughput per iteration: collection {collect:,.0f} frames/s, update {update:,.0f} frames/s")
+    print(f"evaluation on {args.episodes} episodes, seeds from {args.eval_seed}:")
+    for key, value in metrics.items():
+        print(f"  {key:<26} {value:.3f}")
+    card = {"env_kwargs": kwargs, "frames": last["frames"], "train_seconds": last["seconds"], "evaluation": metrics}
+    (result.run_dir / "evaluation.json").write_text(json.dumps(card, indent=2))
+    if args.ship:
+        PRETRAINED.mkdir(exist_ok=True)
+        shutil.copyfile(result.checkpoint, PRETRAINED / f"{args.name}.pt")
+        (PRETRAINED / f"{args.name}.json").write_text(json.dumps(card, indent=2))
+        print(f"shipped as {PRETRAINED / (args.name + '.pt')}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,112 @@
+"""Chapter 2's exercises: the checks accept the reference, explain wrong answers, and the student
+copy of the chapter keeps no solution."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import torch
+
+from mingle import exercises
+from mingle.students import student_notebook
+
+CHAPTER = Path(__file__).resolve().parents[1] / "notebooks" / "02_torchrl_tensordict.ipynb"
+
+
+def not_implemented(*args):
+    raise NotImplementedError("exercise: replace this line with your code")
+
+
+def undiscounted(rewards, gamma):
+    return float(rewards.sum(0).mean())
+
+
+def summed_over_agents(rewards, gamma):
+    discount = gamma ** torch.arange(rewards.shape[0], dtype=rewards.dtype)
+    return float((discount[:, None] * rewards).sum())
+
+
+def ignores_done(rewards, done, gamma):
+    out, future = torch.zeros_like(rewards), torch.zeros_like(rewards[0])
+    for t in reversed(range(rewards.shape[0])):
+        future = rewards[t] + gamma * future
+        out[t] = future
+    return out
+
+
+def bool_arithmetic(rewards, done, gamma):
+    out, future = torch.zeros_like(rewards), torch.zeros_like(rewards[0])
+    for t in reversed(range(rewards.shape[0])):
+        future = rewards[t] + gamma * future * (1 - done[t])  # an error for boolean tensors
+        out[t] = future
+    return out
+
+
+@pytest.mark.parametrize("name", ["team_return", "returns_to_go"])
+def test_reference_passes(name):
+    result = exercises.evaluate(name, exercises.solution(name))
+    assert result.status == "passed", result.message
+    assert "cases passed" in result.message
+
+
+@pytest.mark.parametrize(
+    ("name", "wrong"),
+    [("team_return", undiscounted), ("team_return", summed_over_agents), ("returns_to_go", ignores_done)],
+)
+def test_wrong_answer_is_explained(name, wrong):
+    result = exercises.evaluate(name, wrong)
+    assert result.status == "failed"
+    for part in ("input:", "expected:", "got:", "hint:"):
+        assert part in result.message, result.message
+
+
+def test_undiscounted_return_fails_on_the_discounted_case():
+    result = exercises.evaluate("team_return", undiscounted)
+    assert "case 2 of 3" in result.message and "gamma = 0.9" in result.message
+
+
+def test_an_exception_is_reported_not_raised():
+    result = exercises.evaluate("returns_to_go", bool_arithmetic)
+    assert result.status == "failed"
+    assert "raised" in result.message
+
+
+@pytest.mark.parametrize("name", ["team_return", "returns_to_go"])
+def test_not_implemented_falls_back_to_the_reference(name, capsys):
+    assert exercises.evaluate(name, not_implemented).status == "not implemented"
+    fn = exercises.check(name, not_implemented)
+    assert fn is exercises.solution(name)
+    assert "not implemented yet" in capsys.readouterr().out
+
+
+def test_a_passing_function_is_returned_as_is():
+    def mine(rewards, gamma):
+        return float(sum(gamma**t * rewards[t] for t in range(rewards.shape[0])).mean())
+
+    assert exercises.check("team_return", mine) is mine
+
+
+def test_team_return_matches_reward_sum_at_gamma_one():
+    rewards = torch.tensor([[0.5, -1.0, 0.0], [0.25, 0.0, 1.0]])
+    assert exercises.solution("team_return")(rewards, 1.0) == pytest.approx(float(rewards.sum(0).mean()))
+
+
+def test_returns_to_go_restarts_after_done():
+    rewards = torch.ones(4, 2)
+    done = torch.tensor([False, True, False, True])
+    got = exercises.solution("returns_to_go")(rewards, done, 0.5)
+    assert torch.allclose(got, torch.tensor([[1.5, 1.5], [1.0, 1.0], [1.5, 1.5], [1.0, 1.0]]))
+
+
+def test_student_copy_of_chapter_keeps_no_solution():
+    nb = student_notebook(json.loads(CHAPTER.read_text()))
+    sources = ["".join(c["source"]) if isinstance(c["source"], list) else c["source"] for c in nb["cells"]]
+    assert not any("{solution}" in s for s in sources)
+    assert not any("BEGIN SOLUTION" in s or "END SOLUTION" in s for s in sources)
+    for name in ("team_return", "returns_to_go"):
+        (cell,) = [s for s in sources if s.startswith(f"def {name}(")]
+        assert "raise NotImplementedError" in cell
+        assert any(f'mingle.exercises.check("{name}", {name})' in s for s in sources)
+    assert sum("{exercise}" in s for s in sources) == 4

@@ -1,0 +1,118 @@
+"""The chapters: text sources in sync with their notebooks, Colab set-up, student copies."""
+
+import json
+import re
+from pathlib import Path
+
+import jupytext
+import pytest
+import yaml
+
+from mingle.students import strip_code, student_notebook
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = yaml.safe_load((ROOT / "_config.yml").read_text())
+
+
+def chapters() -> list[str]:
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    files = [c["file"] for part in toc["parts"] for c in part["chapters"]]
+    return [f for f in files if f.startswith("notebooks/")]
+
+
+@pytest.mark.parametrize("chapter", chapters())
+def test_text_source_and_notebook_are_in_sync(chapter):
+    md, ipynb = ROOT / f"{chapter}.md", ROOT / f"{chapter}.ipynb"
+    assert md.is_file() and ipynb.is_file(), f"{chapter}: both .md and .ipynb must be committed"
+    text, nb = jupytext.read(md), jupytext.read(ipynb)
+    assert [(c.cell_type, c.source) for c in text.cells] == [(c.cell_type, c.source) for c in nb.cells], (
+        f"{chapter}: out of sync; run `jupytext --sync {chapter}.md`"
+    )
+    raw = json.loads(ipynb.read_text())
+    assert all(not c.get("outputs") for c in raw["cells"] if c["cell_type"] == "code"), f"{chapter}: has outputs"
+
+
+@pytest.mark.parametrize("chapter", chapters())
+def test_colab_cell_installs_the_pinned_kit_only_in_colab(chapter):
+    nb = jupytext.read(ROOT / f"{chapter}.md")
+    first = next(c.source for c in nb.cells if c.cell_type == "code")
+    assert 'if "google.colab" in sys.modules:' in first
+    assert f"git+{CONFIG['repository']['url']}" in first, "the repository URL must match _config.yml"
+    for pin in ("torchrl==0.14.1", "tensordict==0.14.3", "vmas==1.5.2"):
+        assert pin in first
+    assert not re.search(r"\btorch==", first), "Colab's own torch must be kept"
+
+
+@pytest.mark.parametrize("chapter", chapters())
+def test_every_chapter_has_goals_time_and_exercises(chapter):
+    text = (ROOT / f"{chapter}.md").read_text()
+    assert "In this chapter" in text and "**Time:**" in text
+    assert "## Exercises" in text and "{exercise}" in text
+
+
+@pytest.mark.parametrize("chapter", chapters())
+def test_every_code_exercise_is_followed_by_a_check(chapter):
+    cells = [c for c in jupytext.read(ROOT / f"{chapter}.md").cells if c.cell_type == "code"]
+    for i, cell in enumerate(cells):
+        if "# BEGIN SOLUTION" in cell.source:
+            following = cells[i + 1].source if i + 1 < len(cells) else ""
+            assert "mingle.exercises.check(" in following, f"{chapter}: exercise cell {i} has no check cell after it"
+
+
+def test_solution_lines_become_not_implemented_at_their_indentation():
+    source = "def f(x):\n    # BEGIN SOLUTION\n    y = x + 1\n    return y\n    # END SOLUTION\n\nprint(f)"
+    stripped = strip_code(source)
+    assert stripped.splitlines()[1].startswith('    raise NotImplementedError("exercise')
+    assert "x + 1" not in stripped and stripped.endswith("print(f)")
+    with pytest.raises(ValueError, match="without '# END SOLUTION'"):
+        strip_code("# BEGIN SOLUTION\nx = 1")
+    with pytest.raises(ValueError, match="without '# BEGIN SOLUTION'"):
+        strip_code("x = 1\n# END SOLUTION")
+
+
+def test_student_notebook_drops_solutions_and_keeps_the_rest():
+    nb = {
+        "cells": [
+            {"cell_type": "markdown", "source": ":::{exercise}\n:label: a\nDo it.\n:::", "metadata": {}},
+            {"cell_type": "markdown", "source": ":::{solution} a\n:class: dropdown\nDone.\n:::", "metadata": {}},
+            {
+                "cell_type": "markdown",
+                "source": "Intro.\n\n:::{exercise}\n:label: b\nAsk.\n:::\n\n:::{solution} b\nAnswer.\n:::\n\nAfter.",
+                "metadata": {},
+            },
+            {
+                "cell_type": "code",
+                "source": ["def g():\n", "    # BEGIN SOLUTION\n", "    return 1\n", "    # END SOLUTION\n"],
+                "metadata": {},
+                "outputs": [],
+                "execution_count": None,
+            },
+        ],
+        "metadata": {},
+        "nbformat": 4,
+        "nbformat_minor": 5,
+    }
+    out = student_notebook(nb)
+    assert [c["cell_type"] for c in out["cells"]] == ["markdown", "markdown", "code"]
+    mixed = out["cells"][1]["source"]
+    assert "Answer." not in mixed and "Ask." in mixed and mixed.endswith("After.")
+    assert "return 1" not in out["cells"][2]["source"] and "NotImplementedError" in out["cells"][2]["source"]
+
+
+def test_a_wrong_answer_gets_a_helpful_message():
+    import mingle.exercises as ex
+
+    result = ex.evaluate("best_response", lambda payoff, opponent: int((payoff @ opponent).argmin()))
+    assert result.status == "failed"
+    for part in ("input:", "expected:", "got:", "hint:"):
+        assert part in result.message
+    assert ex.evaluate("best_response", ex.solution("best_response")).passed
+
+    def unfinished(payoff, opponent):
+        raise NotImplementedError
+
+    assert ex.evaluate("best_response", unfinished).status == "not implemented"
+    crashed = ex.evaluate("best_response", lambda payoff, opponent: payoff @ opponent)  # a tensor, not an index
+    assert crashed.status == "failed" and "got:" in crashed.message
+    with pytest.raises(ValueError, match="unknown exercise"):
+        ex.evaluate("no-such-exercise", unfinished)
