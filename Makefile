@@ -30,8 +30,9 @@ lint: $(VENV)/.installed
 unit: $(VENV)/.installed
 	$(PY) -m pytest
 
+# the instructor's chapters: every check must pass (strict)
 nbval: $(VENV)/.installed
-	MINGLE_FAST=1 MINGLE_STATIC=1 $(PY) -m pytest -p no:cacheprovider --nbval-lax notebooks/*.ipynb
+	MINGLE_FAST=1 MINGLE_STATIC=1 MINGLE_STRICT_CHECKS=1 $(PY) -m pytest -p no:cacheprovider --nbval-lax notebooks/*.ipynb
 
 # student copies must run through, their checks reporting "not implemented yet"
 students: $(VENV)/.installed

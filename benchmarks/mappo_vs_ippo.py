@@ -5,7 +5,7 @@ MAPPO's sees the global state and the robot's own observation, IPPO's only the l
 Writes a plot of success rate against frames (mean and min-max band over seeds), a
 table, and the raw histories to ``--out`` (default ``benchmarks/results``).
 
-    python benchmarks/mappo_vs_ippo.py                     # 3 seeds, 600k frames each
+    python benchmarks/mappo_vs_ippo.py                     # 3 seeds, 900k frames each
     python benchmarks/mappo_vs_ippo.py --seeds 1 --frames 120000   # a quick look
 """
 
@@ -22,7 +22,7 @@ from matplotlib.figure import Figure
 
 import mingle
 
-KEYS = ("success_rate", "collision_free_rate", "mean_episode_reward", "collisions_agent_agent")
+KEYS = ("success_rate", "arrival_rate", "collision_free_rate", "mean_episode_reward")
 
 
 def run(algo: str, seed: int, frames: int, extra: list[str], log_dir: str) -> list[dict]:
@@ -41,7 +41,7 @@ def band(histories: list[list[dict]], key: str) -> tuple[list[float], list[float
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=3)
-    parser.add_argument("--frames", type=int, default=600_000)
+    parser.add_argument("--frames", type=int, default=900_000)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--out", default="benchmarks/results")
     parser.add_argument("overrides", nargs="*", help="extra config overrides for both algorithms")
@@ -59,15 +59,15 @@ def main() -> None:
                 last = history[-1]
                 print(f"{algo} seed {seed}: success {last['success_rate']:.3f} in {last['seconds']:.0f} s", flush=True)
 
-    fig = Figure(figsize=(9, 3.4), dpi=110)
-    for i, key in enumerate(("success_rate", "collision_free_rate")):
-        ax = fig.add_subplot(1, 2, i + 1)
+    fig = Figure(figsize=(13, 3.4), dpi=110)
+    for i, key in enumerate(("success_rate", "arrival_rate", "collision_free_rate")):
+        ax = fig.add_subplot(1, 3, i + 1)
         for algo, colour in (("mappo", "tab:blue"), ("ippo", "tab:orange")):
             frames, mean, low, high = band(results[algo], key)
             ax.plot(frames, mean, color=colour, label=algo.upper())
             ax.fill_between(frames, low, high, color=colour, alpha=0.2)
         ax.set_xlabel("frames")
-        ax.set_title(f"{key.replace('_', ' ')} ({args.seeds} seeds, min-max band)", fontsize=10)
+        ax.set_title(f"{key.replace('_', ' ')} ({args.seeds} seeds, min-max)", fontsize=10)
         ax.grid(alpha=0.3)
         ax.legend()
     fig.tight_layout()

@@ -7,6 +7,7 @@ to ``mingle/pretrained/doors-4.pt`` (plus its evaluation card ``doors-4.json``).
 
     python benchmarks/train_doors.py --ship
     python benchmarks/train_doors.py train.frames=1000000     # any config override
+    python benchmarks/train_doors.py train.init=runs/doors-4/checkpoints/final.pt   # train on
 """
 
 from __future__ import annotations
@@ -36,20 +37,29 @@ def main() -> None:
 
     cfg = mingle.config(["log.name=" + args.name, *args.overrides])
     result = mingle.train(cfg)
-    last = result.history[-1]
     kwargs = mingle.load_checkpoint(result.checkpoint)["env_kwargs"]
     env = mingle.make_env(num_envs=100, seed=args.eval_seed, **kwargs)
-    metrics = mingle.evaluate(mingle.load_policy(result.checkpoint, env=env), env, args.episodes, seed=args.eval_seed)
+    policy = mingle.load_policy(result.checkpoint, env=env)
+    metrics = mingle.evaluate(policy, env, args.episodes, seed=args.eval_seed)
+    sampled = mingle.evaluate(policy, env, args.episodes, seed=args.eval_seed, deterministic=False)
 
-    frames, seconds = last["frames"], last["seconds"]
-    print(f"\ntrained {frames:,.0f} frames in {seconds:.0f} s ({frames / seconds:.0f} frames/s)")
+    saved = mingle.load_checkpoint(result.checkpoint)
+    frames, seconds = saved["frames_total"], saved["seconds_total"]
+    print(f"\ntrained {frames:,.0f} frames in {seconds:.0f} s ({frames / seconds:.0f} frames/s), earlier runs included")
     collect = sum(h["collect_fps"] for h in result.history) / len(result.history)
     update = sum(h["train_fps"] for h in result.history) / len(result.history)
     print(f"throughput per iteration: collection {collect:,.0f} frames/s, update {update:,.0f} frames/s")
     print(f"evaluation on {args.episodes} episodes, seeds from {args.eval_seed}:")
+    print(f"  {'':<26} {'mode':>8} {'sampled':>8}")
     for key, value in metrics.items():
-        print(f"  {key:<26} {value:.3f}")
-    card = {"env_kwargs": kwargs, "frames": last["frames"], "train_seconds": last["seconds"], "evaluation": metrics}
+        print(f"  {key:<26} {value:>8.3f} {sampled[key]:>8.3f}")
+    card = {
+        "env_kwargs": kwargs,
+        "frames": frames,
+        "train_seconds": seconds,
+        "evaluation": metrics,
+        "evaluation_sampled": sampled,
+    }
     (result.run_dir / "evaluation.json").write_text(json.dumps(card, indent=2))
     if args.ship:
         PRETRAINED.mkdir(exist_ok=True)

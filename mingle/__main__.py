@@ -82,7 +82,7 @@ def evaluate_command(args: argparse.Namespace) -> dict:
     num_envs = min(args.episodes, 100)
     env = make_env(num_envs=num_envs, seed=args.seed, **kwargs)
     policy = load_policy(args.checkpoint, env=env)
-    metrics = evaluate(policy, env, n_episodes=args.episodes, seed=args.seed)
+    metrics = evaluate(policy, env, n_episodes=args.episodes, seed=args.seed, deterministic=not args.stochastic)
     width = max(len(k) for k in metrics)
     print(f"{args.checkpoint} on {kwargs.get('layout')!r} with {kwargs.get('n_agents')} robots, seed {args.seed}")
     for key, value in metrics.items():
@@ -117,6 +117,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=10_000, help="evaluation seeds start here (keep clear of training)")
     p.add_argument("--gif", default="evaluation.gif", help="where to write a GIF of one episode ('' for none)")
     p.add_argument("--out", default="", help="also write the metrics as JSON here")
+    p.add_argument("--stochastic", action="store_true", help="sample actions instead of taking the mode")
     p = sub.add_parser("student-copies", help="write the chapters with their solutions removed")
     p.add_argument("outdir")
     p.add_argument("--source", default="notebooks", help="folder of the instructor's .ipynb files")

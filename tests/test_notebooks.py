@@ -99,6 +99,20 @@ def test_student_notebook_drops_solutions_and_keeps_the_rest():
     assert "return 1" not in out["cells"][2]["source"] and "NotImplementedError" in out["cells"][2]["source"]
 
 
+def test_strict_checks_raise_on_anything_but_a_pass(monkeypatch, capsys):
+    import mingle.exercises as ex
+
+    def unfinished(payoff, opponent):
+        raise NotImplementedError
+
+    assert ex.check("best_response", unfinished) is ex.solution("best_response")  # a student: fall back
+    assert "not implemented yet" in capsys.readouterr().out
+    monkeypatch.setenv("MINGLE_STRICT_CHECKS", "1")
+    with pytest.raises(AssertionError, match="not implemented"):
+        ex.check("best_response", unfinished)
+    assert ex.check("best_response", ex.solution("best_response")) is ex.solution("best_response")
+
+
 def test_a_wrong_answer_gets_a_helpful_message():
     import mingle.exercises as ex
 

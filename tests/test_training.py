@@ -93,6 +93,19 @@ def test_checkpoint_round_trip_gives_identical_actions(trained):
         assert torch.equal(loaded(td.clone())["agents", "action"], b)
 
 
+def test_training_can_start_from_a_checkpoint(trained, tmp_path):
+    cfg = small(
+        "env.n_agents=1", "train.frames=320", f"train.init={trained.checkpoint}", f"log.dir={tmp_path}", "log.gif=false"
+    )
+    cfg.log.progress = False
+    cfg.train.lr = 1e-12  # next to no update: the first batch must behave like the trained policy
+    again = mingle.train(cfg)
+    assert again.history[0]["mean_episode_reward"] > trained.history[0]["mean_episode_reward"] + 0.5
+    cfg.train.init = str(tmp_path / "missing.pt")
+    with pytest.raises(ValueError, match="no checkpoint file"):
+        mingle.train(cfg)
+
+
 def test_loading_into_a_world_of_another_observation_size_fails(trained):
     env = mingle.make_env(layout="open", n_agents=1, num_envs=2, n_rays=12)
     with pytest.raises(ValueError, match="expects observations of size 36 but this env gives 24"):
@@ -111,7 +124,14 @@ def test_shipped_checkpoints_load_by_name(trained, monkeypatch, tmp_path):
 
 
 def _options():
-    return {"robot": "burger", "n_rays": 24, "lidar_noise_std": 0.0, "lidar_dropout": 0.0, "reward": {}}
+    return {
+        "robot": "burger",
+        "n_rays": 24,
+        "lidar_noise_std": 0.0,
+        "lidar_dropout": 0.0,
+        "safety_filter": True,
+        "reward": {},
+    }
 
 
 class StandStill(torch.nn.Module):
@@ -152,6 +172,27 @@ def test_command_line_evaluate(trained, tmp_path, capsys):
     assert gif.is_file()
 
 
+def test_any_vmas_scenario_trains(tmp_path):
+    cfg = mingle.config(
+        [
+            "env=vmas",
+            "env.scenario=navigation",
+            "env.num_envs=4",
+            "env.max_steps=20",
+            "algo.critic_input=observations",
+            "algo.num_cells=16",
+            "train.frames=160",
+            "train.frames_per_batch=80",
+            "train.minibatch_size=40",
+            f"log.dir={tmp_path}",
+            "log.progress=false",
+        ]
+    )
+    result = mingle.train(cfg)
+    assert len(result.history) == 2 and "mean_episode_reward" in result.history[-1]
+    assert mingle.load_checkpoint(result.checkpoint)["env_kwargs"] == {"scenario": "navigation"}
+
+
 def test_config_composes_groups_and_overrides():
     cfg = mingle.config(["env.layout=intersection", "algo=ippo", "seed=3"])
     assert (cfg.env.layout, cfg.algo.name, cfg.algo.critic, cfg.seed) == ("intersection", "ippo", "local", 3)
@@ -171,6 +212,7 @@ def test_config_composes_groups_and_overrides():
         ("algo.critic_input=pixels", "algo.critic_input must be"),
         ("env=vmas", "VMAS scenarios have no global 'state'"),
         ("device=gpu0", "device must be a torch device"),
+        ("train.critic_loss=huber", "train.critic_loss must be"),
     ],
 )
 def test_bad_configuration_is_named(override, message):
@@ -195,3 +237,15 @@ def test_wandb_without_the_package_is_explained(tmp_path):
             mingle.train(cfg)
     else:
         pytest.skip("wandb is installed")
+
+
+def test_the_shipped_doors_team_loads_and_acts_locally():
+    listed = mingle.list_pretrained()
+    assert "doors-4" in listed
+    kwargs = listed["doors-4"]
+    assert kwargs["layout"] == "doors" and kwargs["n_agents"] == 4
+    env = without_state(mingle.make_env(num_envs=3, seed=5, **kwargs))
+    team = mingle.load_policy("doors-4", env=env)
+    td = team(env.reset())
+    action = td["agents", "action"]
+    assert action.shape == (3, 4, 2) and (action.abs() <= torch.tensor([0.22, 2.84]) + 1e-6).all()

@@ -10,17 +10,19 @@ seed: 0
 device: cpu            # "cuda" where available; everything else follows it
 
 train:
-  frames: 3_000_000        # environment steps (team frames) in total
-  frames_per_batch: 24_000 # one PPO iteration: num_envs x max_steps = 80 x 300
-  epochs: 4                # passes over each batch
-  minibatch_size: 4_000    # frames per gradient step
+  frames: 4_200_000        # environment steps (team frames) in total
+  init: null               # a checkpoint to start from (its actor, critic and input statistics)
+  frames_per_batch: 60_000 # one PPO iteration: num_envs x max_steps = 200 x 300
+  epochs: 5                # passes over each batch
+  minibatch_size: 6_000    # frames per gradient step
   lr: 3.0e-4
   max_grad_norm: 1.0
   gamma: 0.99
   lmbda: 0.95              # GAE lambda
   clip_epsilon: 0.2
-  entropy_coeff: 1.0e-3
+  entropy_coeff: 1.0e-2     # the MAPPO paper's; smaller lets the policy harden too early
   critic_coeff: 1.0
+  critic_loss: l2           # l2 | smooth_l1 | l1
   penalty_warmup: 0.0       # share of training over which collision/proximity weights ramp up
   penalty_start: 1.0        # their multiplier at the start of the ramp
   normalize_advantage: true  # standardise advantages over the batch (not across robots)

@@ -14,6 +14,7 @@ kit's reference implementation otherwise (saying so), so later cells always run.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -112,12 +113,21 @@ def evaluate(name: str, fn: Callable) -> Result:
     return Result("passed", f"{name}: all {len(ex.cases)} cases passed.")
 
 
+STRICT_ENV = "MINGLE_STRICT_CHECKS"
+
+
 def check(name: str, fn: Callable) -> Callable:
-    """Print feedback on ``fn`` and return the function later cells should use."""
+    """Print feedback on ``fn`` and return the function later cells should use.
+
+    With ``MINGLE_STRICT_CHECKS=1`` (CI runs the instructor's notebooks so) a check that
+    does not pass raises ``AssertionError``, so a broken reference solution cannot slip by.
+    """
     result = evaluate(name, fn)
     print(result.message)
     if result.passed:
         return fn
+    if os.environ.get(STRICT_ENV, "0") == "1":
+        raise AssertionError(f"strict checks: {result.message}")
     print("  Later cells use the kit's reference implementation until this passes.")
     return EXERCISES[name].solution
 

@@ -70,6 +70,8 @@ def check_config(cfg: DictConfig) -> None:
     _in_range(cfg, "train.penalty_warmup", 0.0, 1.0)
     _in_range(cfg, "train.penalty_start", 0.0, 1.0)
     _in_range(cfg, "train.max_grad_norm", 0.0, float("inf"), open_low=True)
+    if cfg.train.critic_loss not in ("l2", "l1", "smooth_l1"):
+        raise ValueError(f"train.critic_loss must be 'l2', 'l1' or 'smooth_l1', got {cfg.train.critic_loss!r}")
     if cfg.env.kind not in ("mingle", "vmas"):
         raise ValueError(f"env.kind must be 'mingle' or 'vmas', got {cfg.env.kind!r}")
     if cfg.algo.critic not in ("centralised", "local"):
@@ -101,15 +103,15 @@ def make_training_env(cfg: DictConfig, num_envs: int | None = None, seed: int | 
         env = make_env(num_envs=num_envs, seed=seed, device=cfg.device, **env_kwargs(cfg))
         env.append_transform(episode_reward)
         return env
-        extra = {k: v for k, v in OmegaConf.to_container(cfg.env, resolve=True).items() if k not in _ENV_RESERVED}
-        env = VmasEnv(
-            scenario=cfg.env.scenario,
-            num_envs=num_envs,
-            continuous_actions=True,
-            max_steps=cfg.env.max_steps,
-            device=cfg.device,
-            seed=seed,
-            n_agents=cfg.env.n_agents,
-            **extra,
-        )
+    extra = {k: v for k, v in OmegaConf.to_container(cfg.env, resolve=True).items() if k not in _ENV_RESERVED}
+    env = VmasEnv(
+        scenario=cfg.env.scenario,
+        num_envs=num_envs,
+        continuous_actions=True,
+        max_steps=cfg.env.max_steps,
+        device=cfg.device,
+        seed=seed,
+        n_agents=cfg.env.n_agents,
+        **extra,
+    )
     return TransformedEnv(env, episode_reward)

@@ -25,7 +25,7 @@ from torchrl.objectives.multiagent import IPPOLoss, MAPPOLoss
 from tqdm.auto import tqdm
 
 from ..world.metrics import summarize
-from .checkpoints import save_checkpoint
+from .checkpoints import load_checkpoint, save_checkpoint
 from .config import check_config, env_kwargs, make_training_env
 from .models import ACTION_KEY, LOG_PROB_KEY, OBS_KEY, VALUE_KEY, input_statistics, make_actor, make_critic
 from .runlog import RunLog, plot_history
@@ -110,6 +110,18 @@ def train(cfg: DictConfig) -> TrainResult:
         obs_norm, state_norm = input_statistics(env, seed=cfg.seed)
     actor = make_actor(env, algo, obs_norm)
     critic = make_critic(env, algo, copy.deepcopy(obs_norm), state_norm)
+    prior_frames, prior_seconds = 0, 0.0
+    if cfg.train.init:  # continue from a checkpoint: its weights and its input statistics
+        start = load_checkpoint(cfg.train.init)
+        earlier = start.get("history") or [{}]
+        prior_frames = start.get("frames_total", start.get("frames", 0))
+        prior_seconds = start.get("seconds_total", earlier[-1].get("seconds", 0.0))
+        if start["obs_dim"] != env.observation_spec[OBS_KEY].shape[-1]:
+            raise ValueError(
+                f"train.init {cfg.train.init}: observation size {start['obs_dim']} does not fit this world"
+            )
+        actor.load_state_dict(start["actor"])
+        critic.load_state_dict(start["critic"])
 
     loss_cls = MAPPOLoss if algo.critic == "centralised" else IPPOLoss
     loss = loss_cls(
@@ -120,7 +132,7 @@ def train(cfg: DictConfig) -> TrainResult:
         critic_coeff=t.critic_coeff,
         normalize_advantage=t.normalize_advantage,
         value_norm=PopArtValueNorm(shape=1, device=device) if algo.value_norm else None,
-        loss_critic_type="l2",
+        loss_critic_type=t.critic_loss,
     )
     loss.set_keys(
         reward=("agents", "reward"),
@@ -211,7 +223,19 @@ def train(cfg: DictConfig) -> TrainResult:
         bar.close()
         collector.shutdown()
         run.close()
-    save_checkpoint(checkpoint, cfg, actor, critic, kwargs, obs_dim, frames=frames, history=history)
+    seconds = history[-1]["seconds"] if history else 0.0
+    save_checkpoint(
+        checkpoint,
+        cfg,
+        actor,
+        critic,
+        kwargs,
+        obs_dim,
+        frames=frames,
+        history=history,
+        frames_total=prior_frames + frames,  # including the runs this one continued
+        seconds_total=prior_seconds + seconds,
+    )
     plot_history(history, run.dir / "learning_curves.png", title=run.dir.name)
     if cfg.log.gif and cfg.env.kind == "mingle":
         _final_gif(cfg, actor, run.dir / "final.gif", cfg.log.gif_steps or horizon)

@@ -3,10 +3,12 @@
 kind: mingle
 layout: doors
 n_agents: 4
-num_envs: 80              # environments simulated side by side
+num_envs: 200             # environments simulated side by side
 max_steps: null           # null: the layout's own horizon (300 steps = 30 s for doors)
 robot: burger
 n_rays: 24
 lidar_noise_std: 0.0
 lidar_dropout: 0.0
+safety_filter: true       # the robot's LiDAR speed limit (mingle/world/safety.py), like nav2's
+                          # collision monitor; set false to see what the policy alone does
 reward: {}                # weights of reward terms, e.g. {time: 0.05}

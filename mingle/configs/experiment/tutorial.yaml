@@ -13,6 +13,7 @@ train:
   lmbda: 0.9
   entropy_coeff: 1.0e-4
   normalize_advantage: false
+  critic_loss: smooth_l1     # ClipPPOLoss's default, which the tutorial keeps
 algo:
   critic_input: observations
   num_cells: 256
