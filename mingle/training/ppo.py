@@ -145,6 +145,7 @@ def train(cfg: DictConfig) -> TrainResult:
     loss.make_value_estimator(gamma=t.gamma, lmbda=t.lmbda)
     optim = torch.optim.Adam(loss.parameters(), lr=t.lr)
 
+    run = RunLog(Path(cfg.log.dir) / _run_name(cfg), cfg)  # first: a logger that fails leaves nothing open
     collector = Collector(
         env,
         actor,
@@ -160,7 +161,6 @@ def train(cfg: DictConfig) -> TrainResult:
         sampler=SamplerWithoutReplacement(),
         batch_size=t.minibatch_size,
     )
-    run = RunLog(Path(cfg.log.dir) / _run_name(cfg), cfg)
     kwargs = env_kwargs(cfg) if cfg.env.kind == "mingle" else {"scenario": cfg.env.scenario}
     obs_dim = env.observation_spec[OBS_KEY].shape[-1]
     checkpoint = run.dir / "checkpoints" / "final.pt"
