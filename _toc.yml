@@ -10,6 +10,19 @@ parts:
       - file: notebooks/02_torchrl_tensordict
       - file: notebooks/03_mingle_world
       - file: notebooks/04_ctde
+  - caption: Shaping and curricula
+    chapters:
+      - file: notebooks/05_reward_shaping
+      - file: notebooks/06_curriculum
+  - caption: Judging and deploying
+    chapters:
+      - file: notebooks/07_judging_a_team
+      - file: notebooks/08_robust_perception
+  - caption: Your project
+    chapters:
+      - file: notebooks/09_capstone
+      - file: notebooks/10_beyond
   - caption: Reference
     chapters:
+      - file: book/instructors
       - file: book/references

@@ -20,4 +20,7 @@ dependencies:
       - tensorboard==2.22.0
       - pytest==9.0.3
       - ruff==0.17.7
+      - onnx==1.23.2
+      - onnxscript==0.7.2
+      - onnxruntime==1.32.0
       - -e .

@@ -1,12 +1,12 @@
-"""Train the shipped ``doors-4`` team and judge it on unseen seeds.
+"""Train a shipped team (``doors-4``, ``curriculum-doors-6``) and judge it on unseen seeds.
 
-Trains MAPPO with the default configuration (4 robots, ``doors``) on this machine,
-evaluates the final policy on 200 episodes whose seeds training never used, prints
-frames, wall time and the evaluation table, and with ``--ship`` copies the checkpoint
-to ``mingle/pretrained/doors-4.pt`` (plus its evaluation card ``doors-4.json``).
+Trains MAPPO with the default configuration and any overrides on this machine, evaluates
+the final policy on 200 episodes of the world it ended on, with seeds training never used,
+prints frames, wall time and the evaluation table, and with ``--ship`` copies the checkpoint
+to ``mingle/pretrained/<name>.pt`` (plus its evaluation card ``<name>.json``).
 
-    python benchmarks/train_doors.py --ship
-    python benchmarks/train_doors.py train.frames=1000000     # any config override
+    python benchmarks/train_doors.py --ship                      # doors-4: 4 robots, doors
+    python benchmarks/train_doors.py --name curriculum-doors-6 --ship curriculum=default train.frames=10200000
     python benchmarks/train_doors.py train.init=runs/doors-4/checkpoints/final.pt   # train on
 """
 

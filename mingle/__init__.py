@@ -1,18 +1,31 @@
 """Mingle: a teaching kit for cooperative multi-robot reinforcement learning."""
 
 from . import exercises
-from .env import GlobalState, make_env, scenario_of
+from .curriculum import Curriculum, Scheduler, Stage, rolling_success_rule
+from .env import GlobalState, make_env, make_world, scenario_of
 from .policies import go_to_goal
-from .render import Renderer, render_frame, render_rollout
+from .render import Renderer, render_frame, render_gallery, render_rollout
 from .training import (
+    Interval,
     TrainResult,
+    aggregate,
+    benchmark_results,
+    bootstrap_ci,
     config,
     evaluate,
+    evaluate_episodes,
+    export_policy,
+    find_runs,
+    frames_to_reach,
     list_pretrained,
     load_checkpoint,
     load_policy,
     make_actor,
     make_critic,
+    plot_aggregate,
+    read_run,
+    t_critical,
+    t_interval,
     train,
 )
 from .world import (
@@ -25,6 +38,7 @@ from .world import (
     RobotSpec,
     StepView,
     WorldConfig,
+    episode_metrics,
     list_layouts,
     load_layout,
     register_layout,
@@ -35,9 +49,26 @@ __version__ = "0.1.0"
 
 __all__ = [
     "exercises",
+    "Curriculum",
+    "Scheduler",
+    "Stage",
+    "rolling_success_rule",
     "TrainResult",
+    "aggregate",
+    "benchmark_results",
     "config",
     "evaluate",
+    "evaluate_episodes",
+    "episode_metrics",
+    "Interval",
+    "bootstrap_ci",
+    "t_critical",
+    "t_interval",
+    "export_policy",
+    "find_runs",
+    "frames_to_reach",
+    "plot_aggregate",
+    "read_run",
     "list_pretrained",
     "load_checkpoint",
     "load_policy",
@@ -58,8 +89,10 @@ __all__ = [
     "list_layouts",
     "load_layout",
     "make_env",
+    "make_world",
     "register_layout",
     "render_frame",
+    "render_gallery",
     "render_rollout",
     "Renderer",
     "scenario_of",

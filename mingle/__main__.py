@@ -4,6 +4,11 @@ python -m mingle demo --layout doors --n-agents 4 --out runs/demo
     roll out the scripted go-to-goal team, write a GIF and the episode metrics
 python -m mingle train env.layout=intersection algo=ippo train.frames=300000 seed=3
     train with Hydra-style overrides of mingle/configs/config.yaml; writes a run folder
+python -m mingle train --multirun seed=0,1,2 algo=mappo,ippo
+    a sweep through Hydra's launcher (basic: one job after another), one run folder per job
+    under runs/sweeps/<time>/<overrides>; a cluster launcher is one more override
+python -m mingle aggregate runs/sweeps/<time> --by algo.name --metric success_rate --out sweep.png
+    mean-and-spread learning curves of every run folder found, grouped by a config key
 python -m mingle evaluate CHECKPOINT [env.layout=...] [--episodes 200] [--seed 10000]
     evaluate a checkpoint (a file or a shipped name) with decentralised execution
 """
@@ -50,9 +55,56 @@ def demo(args: argparse.Namespace) -> dict:
     return summary
 
 
+def multirun(overrides: list[str]) -> None:
+    """Hand the sweep to Hydra's own entry point, so its launchers and sweepers all work."""
+    import hydra
+    from hydra.core.hydra_config import HydraConfig
+
+    from . import train
+    from .training import check_config
+
+    @hydra.main(config_path="pkg://mingle.configs", config_name="config", version_base="1.3")
+    def job(cfg) -> None:
+        cfg.log.dir = HydraConfig.get().runtime.output_dir  # each job's own folder is its run folder
+        cfg.log.name = "."
+        check_config(cfg)
+        train(cfg)
+
+    from hydra.core.global_hydra import GlobalHydra
+
+    GlobalHydra.instance().clear()  # mingle.config() may have initialised it in this process
+    argv = sys.argv
+    sys.argv = ["mingle", "--multirun", *overrides]
+    try:
+        job()
+    finally:
+        sys.argv = argv
+
+
+def aggregate_command(args: argparse.Namespace) -> None:
+    from . import aggregate, find_runs, plot_aggregate
+
+    runs = find_runs(*args.folders)
+    curves = aggregate(runs, by=args.by, metric=args.metric)
+    ax = plot_aggregate(curves, args.metric, band=args.band)
+    ax.set_title(f"{args.metric} by {args.by}")
+    ax.figure.tight_layout()
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    ax.figure.savefig(args.out)
+    print(f"{len(runs)} runs in {len(curves)} groups by {args.by}; final {args.metric}:")
+    for c in curves:
+        spread = f"min {c.low[-1]:.3f}, max {c.high[-1]:.3f}, n={len(c.names)}"
+        print(f"  {c.label:<12} {c.mean[-1]:.3f} +- {c.std[-1]:.3f} ({spread})")
+    print(f"plot: {args.out}")
+
+
 def train_command(args: argparse.Namespace) -> None:
     from . import config, train
 
+    sweep = [o for o in args.overrides if o in ("--multirun", "-m")]
+    if sweep:
+        multirun([o for o in args.overrides if o not in sweep])
+        return
     result = train(config(args.overrides))
     last = result.history[-1]
     print(f"run folder: {result.run_dir}\ncheckpoint: {result.checkpoint}")
@@ -109,7 +161,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default="runs/demo")
     p = sub.add_parser("train", help="train MAPPO/IPPO; arguments are Hydra-style overrides")
-    p.add_argument("overrides", nargs="*", help="e.g. env.layout=intersection algo=ippo seed=3")
+    p.add_argument("overrides", nargs="*", help="e.g. env.layout=intersection algo=ippo seed=3 (--multirun: a sweep)")
+    p = sub.add_parser("aggregate", help="mean-and-spread curves of many run folders (a sweep)")
+    p.add_argument("folders", nargs="+", help="run folders, or folders holding them")
+    p.add_argument("--by", default="algo.name", help="config key that groups runs (e.g. algo.name, seed)")
+    p.add_argument("--metric", default="success_rate", help="a column of progress.csv")
+    p.add_argument("--band", choices=["std", "range"], default="std")
+    p.add_argument("--out", default="runs/aggregate.png")
     p = sub.add_parser("evaluate", help="evaluate a checkpoint with decentralised execution")
     p.add_argument("checkpoint", help="a checkpoint file or a shipped name (see mingle.list_pretrained())")
     p.add_argument("overrides", nargs="*", help="world changes, e.g. env.layout=intersection env.lidar_noise_std=0.01")
@@ -121,7 +179,11 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("student-copies", help="write the chapters with their solutions removed")
     p.add_argument("outdir")
     p.add_argument("--source", default="notebooks", help="folder of the instructor's .ipynb files")
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra and args.command != "train":  # only train passes options on (Hydra's --multirun)
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
+    if args.command == "train":
+        args.overrides = [*extra, *args.overrides]
     try:
         if args.command == "demo":
             demo(args)
@@ -132,6 +194,8 @@ def main(argv: list[str] | None = None) -> int:
                 print(path)
         elif args.command == "train":
             train_command(args)
+        elif args.command == "aggregate":
+            aggregate_command(args)
         else:
             evaluate_command(args)
     except ValueError as err:

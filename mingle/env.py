@@ -102,3 +102,28 @@ def scenario_of(env: EnvBase | object) -> MingleScenario:
     if not isinstance(scenario, MingleScenario):
         raise ValueError(f"expected an environment of the Mingle world, got {type(env).__name__}")
     return scenario
+
+
+def make_world(
+    layout="open", n_agents: int = 1, num_envs: int = 1, seed: int = 0, device: str | torch.device = "cpu", **options
+):
+    """The raw VMAS environment of the Mingle world and its scenario, reset, for scripting.
+
+    Step it with one ``[num_envs, 2]`` action tensor (v m/s, w rad/s) per robot:
+    ``env.step([action] * n_agents)``; put robots where you want with ``scenario.place``.
+    Training and evaluation use :func:`make_env` (TorchRL) instead.
+    """
+    import vmas
+
+    env = vmas.make_env(
+        scenario=MingleScenario(),
+        num_envs=num_envs,
+        device=device,
+        continuous_actions=True,
+        seed=seed,
+        layout=layout,
+        n_agents=n_agents,
+        **options,
+    )
+    env.reset()
+    return env, env.scenario

@@ -2,6 +2,7 @@
 
     frame = render_frame(env)                                  # [H, W, 3] uint8 of env 0 now
     td = render_rollout(env, policy, steps=100, path="runs/eval.gif")
+    td = render_gallery(env, policy, env_indices=[0, 3], path="runs/pair.gif")  # side by side
 
 Drawing uses a private matplotlib ``Figure`` on the Agg canvas, never pyplot, so it works on
 servers and Colab and leaves alone any interactive backend the user has chosen.
@@ -12,7 +13,7 @@ from __future__ import annotations
 import math
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +25,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 from PIL import Image
 from tensordict import TensorDictBase
+from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from .env import scenario_of
 from .world.scenario import MingleScenario
@@ -44,9 +46,11 @@ class Renderer:
     inches at ``dpi`` (400 x 282 pixels for ``doors`` at 80 dpi), so GIFs stay small.
     """
 
-    def __init__(self, scenario: MingleScenario, env_index: int = 0, show_lidar: bool = True, dpi: int = 80) -> None:
+    def __init__(
+        self, scenario: MingleScenario, env_index: int = 0, show_lidar: bool = True, dpi: int = 80, label: str = ""
+    ) -> None:
         _check_index(env_index, scenario.batch_dim)
-        self.sc, self.i, self.show_lidar = scenario, env_index, show_lidar
+        self.sc, self.i, self.show_lidar, self.label = scenario, env_index, show_lidar, label
         hx, hy = scenario.layout.half_size
         w, h = 2 * hx + 0.2, 2 * hy + 0.2  # m: the arena and a 0.1 m margin, so boundary walls show whole
         scale = min(5.0 / w, 3.7 / h)  # inches per metre: fit 5 x 3.7 in without distorting the arena
@@ -121,7 +125,8 @@ class Renderer:
             self.hits.set_offsets(ends[hit])
             self.hits.set_color(self.beam_colours[hit.reshape(-1)])
 
-        self.title.set_text(f"{sc.layout.name}   t = {float(v.t[i]):.1f} s   on goal {int(on_goal.sum())}/{sc.n}")
+        name = self.label or sc.layout.name  # a gallery names its tiles; otherwise the layout
+        self.title.set_text(f"{name}   t = {float(v.t[i]):.1f} s   on goal {int(on_goal.sum())}/{sc.n}")
         self.canvas.draw()
         return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
 
@@ -175,32 +180,117 @@ def render_rollout(
         end early are reset and carry on, so every environment runs all ``steps``.
     """
     scenario = scenario_of(env)
-    if steps is None:
-        steps = getattr(getattr(env, "base_env", env), "max_steps", None) or scenario.layout.max_steps
-    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
-        raise ValueError(f"steps must be a positive integer (1 or more steps of {scenario.cfg.dt} s), got {steps!r}")
+    steps = _steps_or_horizon(env, steps)
     if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not math.isfinite(fps) or fps <= 0:
         raise ValueError(f"fps must be a positive number of frames per second (> 0), got {fps!r}")
     _check_index(env_index, scenario.batch_dim)
 
-    renderer = Renderer(scenario, env_index=env_index, show_lidar=show_lidar)
+    rollout, (frames,) = _record(env, policy, steps, [Renderer(scenario, env_index=env_index, show_lidar=show_lidar)])
+    _save_gif(frames, Path(path), fps)
+    return rollout
+
+
+def _steps_or_horizon(env, steps: int | None) -> int:
+    scenario = scenario_of(env)
+    if steps is None:
+        steps = getattr(getattr(env, "base_env", env), "max_steps", None) or scenario.layout.max_steps
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+        raise ValueError(f"steps must be a positive integer (1 or more steps of {scenario.cfg.dt} s), got {steps!r}")
+    return steps
+
+
+def _record(env, policy, steps: int, renderers: list[Renderer]) -> tuple[TensorDictBase, list[list[np.ndarray]]]:
+    """Roll out ``env`` from a reset for ``steps`` steps; every renderer draws every state (then closes)."""
+    frames: list[list[np.ndarray]] = [[] for _ in renderers]
+
+    def draw(*_) -> None:
+        for renderer, out in zip(renderers, frames, strict=True):
+            out.append(renderer.frame())
+
     try:
         with torch.no_grad():  # nothing here is trained: keep no autograd graph of the whole rollout
             td = env.reset()  # reset here rather than inside rollout, so the first state is drawn too
-            frames = [renderer.frame()]
+            draw()
             rollout = env.rollout(
                 max_steps=steps,
                 policy=policy,
-                callback=lambda *_: frames.append(renderer.frame()),
+                callback=draw,
                 auto_reset=False,
                 tensordict=td,
                 break_when_any_done=False,
             )
-        frames.append(renderer.frame())  # TorchRL calls the callback after every step but the last
+        draw()  # TorchRL calls the callback after every step but the last
     finally:
-        renderer.close()
-    _save_gif(frames, Path(path), fps)
+        for renderer in renderers:
+            renderer.close()
+    return rollout, frames
+
+
+def render_gallery(
+    env,
+    policy: Callable[[TensorDictBase], TensorDictBase] | None = None,
+    env_indices: Sequence[int] = (0,),
+    steps: int | None = None,
+    path: str | os.PathLike = "gallery.gif",
+    seed: int | None = None,
+    labels: Sequence[str] | None = None,
+    columns: int | None = None,
+    fps: float = 10,
+    show_lidar: bool = False,
+    deterministic: bool = True,
+    dpi: int = 60,
+) -> TensorDictBase:
+    """Roll out every environment of ``env`` once and save the chosen ones side by side as one GIF.
+
+    All environments run (batched, as ever); only ``env_indices`` are drawn, each in its own
+    tile, row by row, ``columns`` tiles per row (default: all in one row). ``labels`` title
+    the tiles (e.g. ``"success"``, ``"deadlock"``). With ``seed``, the env (and torch) are
+    reseeded first exactly as :func:`mingle.evaluate` seeds its first round, so the gallery
+    replays the episodes that ``mingle.evaluate_episodes(policy, env, n_episodes=num_envs,
+    seed=seed)`` measured (on CPU), and the episodes to show can be picked by their metrics.
+    Actions are the policy's mode (``deterministic=True``) or samples, as in evaluation.
+    ``steps``, ``fps`` and ``show_lidar`` are as in :func:`render_rollout`; ``dpi`` sets the
+    tile size (60: 300 x 212 pixels for ``doors``). Returns the rollout [num_envs, steps].
+    """
+    scenario = scenario_of(env)
+    steps = _steps_or_horizon(env, steps)
+    indices = list(env_indices)
+    if not indices or len(set(indices)) != len(indices):
+        raise ValueError(f"env_indices must be a non-empty list of distinct environment indices, got {env_indices!r}")
+    for i in indices:
+        _check_index(i, scenario.batch_dim)
+    names = [""] * len(indices) if labels is None else [str(x) for x in labels]
+    if len(names) != len(indices):
+        raise ValueError(f"labels must have one entry per env index ({len(indices)}), got {len(names)}")
+    columns = len(indices) if columns is None else columns
+    if isinstance(columns, bool) or not isinstance(columns, int) or not 1 <= columns <= len(indices):
+        raise ValueError(f"columns must be an integer in 1..{len(indices)}, got {columns!r}")
+    if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not math.isfinite(fps) or fps <= 0:
+        raise ValueError(f"fps must be a positive number of frames per second (> 0), got {fps!r}")
+    if isinstance(dpi, bool) or not isinstance(dpi, int) or not 20 <= dpi <= 300:
+        raise ValueError(f"dpi must be an integer in 20..300, got {dpi!r}")
+    if seed is not None:
+        torch.manual_seed(seed)  # as evaluate does for its first round: the policy's samples
+        env.set_seed(seed)
+    renderers = [
+        Renderer(scenario, i, show_lidar=show_lidar, dpi=dpi, label=x) for i, x in zip(indices, names, strict=True)
+    ]
+    mode = ExplorationType.DETERMINISTIC if deterministic else ExplorationType.RANDOM
+    with set_exploration_type(mode):
+        rollout, tiles = _record(env, policy, steps, renderers)
+    _save_gif([_tile([t[k] for t in tiles], columns) for k in range(len(tiles[0]))], Path(path), fps)
     return rollout
+
+
+def _tile(images: list[np.ndarray], columns: int, gap: int = 6) -> np.ndarray:
+    """Images of one size [H, W, 3] in a grid, ``columns`` per row, ``gap`` white pixels apart."""
+    h, w, _ = images[0].shape
+    rows = math.ceil(len(images) / columns)
+    out = np.full((rows * h + (rows - 1) * gap, columns * w + (columns - 1) * gap, 3), 255, dtype=np.uint8)
+    for k, image in enumerate(images):
+        r, c = divmod(k, columns)
+        out[r * (h + gap) : r * (h + gap) + h, c * (w + gap) : c * (w + gap) + w] = image
+    return out
 
 
 def _palette() -> Image.Image:

@@ -4,6 +4,7 @@
 defaults:
   - env: mingle
   - algo: mappo
+  - curriculum: none      # curriculum=default: stages from easy to hard (mingle/curriculum.py)
   - _self_
 
 seed: 0
@@ -12,6 +13,7 @@ device: cpu            # "cuda" where available; everything else follows it
 train:
   frames: 4_200_000        # environment steps (team frames) in total
   init: null               # a checkpoint to start from (its actor, critic and input statistics)
+  init_critic: true        # false: take only the actor from train.init (e.g. a new kind of critic)
   frames_per_batch: 60_000 # one PPO iteration: num_envs x max_steps = 200 x 300
   epochs: 5                # passes over each batch
   minibatch_size: 6_000    # frames per gradient step
@@ -38,3 +40,13 @@ log:
   gif_steps: null          # default: one episode
   checkpoint_every: 10     # iterations between checkpoints (the final one is always written)
   eval_episodes: 0         # > 0: evaluate on unseen seeds at the end and store the table
+
+# Only `python -m mingle train --multirun ...` reads this: where Hydra's sweeps go.
+hydra:
+  sweep:
+    dir: runs/sweeps/${now:%Y%m%d-%H%M%S}
+    subdir: job${hydra.job.num}   # each job's overrides are in its config.yaml and .hydra/
+  run:
+    dir: runs/hydra/${now:%Y%m%d-%H%M%S}
+  job:
+    chdir: false

@@ -2,9 +2,12 @@
 
 from .checkpoints import list_pretrained, load_checkpoint, load_policy, save_checkpoint
 from .config import check_config, config, env_kwargs, make_training_env
-from .evaluation import evaluate, without_state
+from .evaluation import evaluate, evaluate_episodes, without_state
+from .export import export_policy
 from .models import Standardise, make_actor, make_critic
 from .ppo import TrainResult, train
+from .stats import Interval, bootstrap_ci, t_critical, t_interval
+from .sweeps import aggregate, benchmark_results, find_runs, frames_to_reach, plot_aggregate, read_run
 
 __all__ = [
     "Standardise",
@@ -12,7 +15,19 @@ __all__ = [
     "check_config",
     "config",
     "env_kwargs",
+    "aggregate",
+    "benchmark_results",
     "evaluate",
+    "evaluate_episodes",
+    "Interval",
+    "bootstrap_ci",
+    "t_critical",
+    "t_interval",
+    "export_policy",
+    "find_runs",
+    "frames_to_reach",
+    "plot_aggregate",
+    "read_run",
     "list_pretrained",
     "load_checkpoint",
     "load_policy",

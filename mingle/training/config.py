@@ -76,8 +76,10 @@ def check_config(cfg: DictConfig) -> None:
         raise ValueError(f"env.kind must be 'mingle' or 'vmas', got {cfg.env.kind!r}")
     if cfg.algo.critic not in ("centralised", "local"):
         raise ValueError(f"algo.critic must be 'centralised' or 'local', got {cfg.algo.critic!r}")
-    if cfg.algo.critic_input not in ("state", "observations"):
-        raise ValueError(f"algo.critic_input must be 'state' or 'observations', got {cfg.algo.critic_input!r}")
+    if cfg.algo.critic_input not in ("state", "observations", "pooled"):
+        raise ValueError(
+            f"algo.critic_input must be 'state', 'observations' or 'pooled', got {cfg.algo.critic_input!r}"
+        )
     if cfg.env.kind == "vmas" and cfg.algo.critic == "centralised" and cfg.algo.critic_input == "state":
         raise ValueError("VMAS scenarios have no global 'state': set algo.critic_input=observations")
     try:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from numbers import Integral
 
 import torch
 from tensordict import TensorDictBase
@@ -10,7 +11,7 @@ from torchrl.envs import EnvBase, ExcludeTransform, TransformedEnv
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from ..env import scenario_of
-from ..world.metrics import summarize
+from ..world.metrics import episode_metrics, summarize
 from .models import STATE_KEY
 
 
@@ -36,9 +37,47 @@ def evaluate(
     (success rate, returns, time-to-goal, collisions by type, collision-free rate, idle
     and blocked robots, deadlock rate) for exactly ``n_episodes`` episodes.
     """
-    if not isinstance(n_episodes, int) or n_episodes < 1:
-        raise ValueError(f"n_episodes must be a positive integer, got {n_episodes!r}")
     scenario = scenario_of(env)
+    episodes = rollout_episodes(policy, env, n_episodes, seed, max_steps, deterministic)
+    return summarize(episodes, dt=scenario.cfg.dt)
+
+
+def evaluate_episodes(
+    policy,
+    env: EnvBase,
+    n_episodes: int = 200,
+    seed: int = 10_000,
+    max_steps: int | None = None,
+    deterministic: bool = True,
+) -> dict[str, torch.Tensor]:
+    """:func:`evaluate`, episode by episode: the same episodes, one value per episode.
+
+    Returns :func:`mingle.episode_metrics`'s dictionary: tensors [n_episodes] under
+    :func:`evaluate`'s keys (their means are its summary, time-to-goal aside) and
+    ``time_to_goal_s`` [n_episodes, n_agents] (s, nan for robots that never arrived).
+    Episode ``i`` of round ``k`` is environment ``i - k * num_envs`` reseeded with
+    ``seed + k``, so :func:`mingle.render_gallery` with that seed replays it.
+    """
+    scenario = scenario_of(env)
+    episodes = rollout_episodes(policy, env, n_episodes, seed, max_steps, deterministic)
+    return episode_metrics(episodes, dt=scenario.cfg.dt)
+
+
+def rollout_episodes(
+    policy,
+    env: EnvBase,
+    n_episodes: int = 200,
+    seed: int = 10_000,
+    max_steps: int | None = None,
+    deterministic: bool = True,
+) -> TensorDictBase:
+    """The rollout [n_episodes, T] behind :func:`evaluate`: decentralised, reseeded per round."""
+    if isinstance(n_episodes, bool) or not isinstance(n_episodes, int) or n_episodes < 1:
+        raise ValueError(f"n_episodes must be a positive integer, got {n_episodes!r}")
+    if isinstance(seed, bool) or not isinstance(seed, Integral):
+        raise ValueError(f"seed must be an integer, got {seed!r}")
+    if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1):
+        raise ValueError(f"max_steps must be None or a positive integer (steps), got {max_steps!r}")
     horizon = max_steps or getattr(env, "max_steps", None) or env.base_env.max_steps
     local = without_state(env)
     rounds = math.ceil(n_episodes / env.batch_size[0])
@@ -49,5 +88,4 @@ def evaluate(
             torch.manual_seed(seed + k)  # the policy's own samples, when it samples
             local.set_seed(seed + k)
             rollouts.append(local.rollout(horizon, policy=policy, break_when_any_done=False))
-    episodes = torch.cat(rollouts, 0)[:n_episodes]
-    return summarize(episodes, dt=scenario.cfg.dt)
+    return torch.cat(rollouts, 0)[:n_episodes]

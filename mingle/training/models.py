@@ -4,7 +4,10 @@
   ``TanhNormal`` over each robot's ``(v, w)`` bounds (``ProbabilisticActor``).
 * The critic is either **local** (IPPO: each robot's own observation) or **centralised**
   (MAPPO): the global ``"state"`` together with the robot's own observation (the MAPPO
-  paper's "agent-specific global state"), or all robots' observations concatenated.
+  paper's "agent-specific global state"), all robots' observations concatenated, or
+  ``pooled``: each robot's observation next to a permutation-invariant summary (mean and
+  max of a shared encoding) of every robot's observation. Only ``pooled`` and ``local``
+  accept any number of robots, which a curriculum that grows the team needs.
 * Parameter sharing is a switch for each (``MultiAgentMLP(share_params=...)``).
 """
 
@@ -14,7 +17,7 @@ import torch
 from tensordict.nn import InteractionType, NormalParamExtractor, TensorDictModule
 from torch import Tensor, nn
 from torchrl.envs import EnvBase
-from torchrl.modules import MultiAgentMLP, ProbabilisticActor, TanhNormal
+from torchrl.modules import MLP, MultiAgentMLP, ProbabilisticActor, TanhNormal
 
 OBS_KEY = ("agents", "observation")
 ACTION_KEY = ("agents", "action")
@@ -118,6 +121,40 @@ class StateCritic(nn.Module):
         return self.mlp(torch.cat([self.obs_norm(obs), state], -1))
 
 
+class PooledCritic(nn.Module):
+    """Value of each robot from its own observation and a pooled summary of the team's.
+
+    ``V_i = head([o_i, e_i, mean_j e_j, max_j e_j])`` with ``e_j = encoder(o_j)``: the
+    Deep Sets form. Its weights do not depend on the number of robots, so one critic
+    serves a team of 2 and, after a curriculum promotion, a team of 6. The global
+    ``"state"`` vector cannot: its length grows with robots and obstacles.
+    """
+
+    def __init__(self, obs_dim: int, algo, obs_norm: Standardise, device) -> None:
+        super().__init__()
+        if algo.activation not in ACTIVATIONS:
+            raise ValueError(f"algo.activation must be one of {sorted(ACTIVATIONS)}, got {algo.activation!r}")
+        act, cells = ACTIVATIONS[algo.activation], int(algo.num_cells)
+        self.obs_norm = obs_norm
+        self.encoder = MLP(
+            in_features=obs_dim, out_features=cells, depth=1, num_cells=cells, activation_class=act, device=device
+        )
+        self.head = MLP(
+            in_features=obs_dim + 3 * cells,
+            out_features=1,
+            depth=int(algo.depth),
+            num_cells=cells,
+            activation_class=act,
+            device=device,
+        )
+
+    def forward(self, obs: Tensor) -> Tensor:
+        x = self.obs_norm(obs)
+        e = torch.tanh(self.encoder(x))  # [..., N, cells]
+        pooled = torch.cat([e.mean(-2), e.amax(-2)], -1).unsqueeze(-2).expand(*e.shape[:-1], -1)
+        return self.head(torch.cat([x, e, pooled], -1))
+
+
 def make_critic(
     env: EnvBase, algo, obs_norm: Standardise | None = None, state_norm: Standardise | None = None
 ) -> TensorDictModule:
@@ -132,11 +169,13 @@ def make_critic(
         return TensorDictModule(net, in_keys=[OBS_KEY], out_keys=[VALUE_KEY])
     if algo.critic != "centralised":
         raise ValueError(f"algo.critic must be 'centralised' or 'local', got {algo.critic!r}")
+    if algo.critic_input == "pooled":
+        return TensorDictModule(PooledCritic(obs_dim, algo, obs_norm, device), in_keys=[OBS_KEY], out_keys=[VALUE_KEY])
     if algo.critic_input == "observations":
         net = nn.Sequential(obs_norm, _mlp(obs_dim, 1, n_agents, True, share, algo, device))
         return TensorDictModule(net, in_keys=[OBS_KEY], out_keys=[VALUE_KEY])
     if algo.critic_input != "state":
-        raise ValueError(f"algo.critic_input must be 'state' or 'observations', got {algo.critic_input!r}")
+        raise ValueError(f"algo.critic_input must be 'state', 'observations' or 'pooled', got {algo.critic_input!r}")
     if STATE_KEY not in env.observation_spec.keys():
         raise ValueError("algo.critic_input='state' needs an env with a global 'state'; use 'observations'")
     state_dim = env.observation_spec[STATE_KEY].shape[-1]

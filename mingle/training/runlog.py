@@ -31,6 +31,7 @@ class RunLog:
                 )
             except ImportError as err:
                 raise ValueError("log.wandb=true needs the wandb package: pip install wandb") from err
+        (self.dir / "curriculum.csv").unlink(missing_ok=True)  # a rerun into the same folder starts afresh
         self._csv = open(self.dir / "progress.csv", "w", newline="") if cfg.log.csv else None
         self._writer = None
 
@@ -46,6 +47,16 @@ class RunLog:
                 self._writer.writeheader()
             self._writer.writerow({k: row.get(k) for k in self._writer.fieldnames})
             self._csv.flush()
+
+    def transition(self, row: dict) -> None:
+        """Append a curriculum stage change to ``curriculum.csv`` (flushed at once)."""
+        path = self.dir / "curriculum.csv"
+        new = not path.exists()
+        with open(path, "a", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=["stage", "name", "frames", "reason"])
+            if new:
+                writer.writeheader()
+            writer.writerow({k: row.get(k) for k in writer.fieldnames})
 
     def close(self) -> None:
         if self._csv is not None:

@@ -2,7 +2,7 @@
 
 from .config import DEFAULT_REWARD_WEIGHTS, WorldConfig
 from .layouts import Layout, list_layouts, load_layout, register_layout
-from .metrics import StepView, summarize
+from .metrics import StepView, episode_metrics, summarize
 from .robots import ROBOTS, RobotSpec
 from .scenario import METRIC_KEYS, MingleScenario
 from .sensing import LidarModel
@@ -17,6 +17,7 @@ __all__ = [
     "RobotSpec",
     "StepView",
     "WorldConfig",
+    "episode_metrics",
     "list_layouts",
     "load_layout",
     "register_layout",

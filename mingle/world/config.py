@@ -23,6 +23,11 @@ DEFAULT_REWARD_WEIGHTS: dict[str, float] = {
     "collision_obstacle": 1.0,  # per step in contact with a door, barrier or obstacle
     "time": 0.01,  # per step spent away from the goal
     "proximity": 0.0,  # per step, ramping up as clearance falls below safety_margin
+    "overshoot": 0.0,  # per step off the goal after arriving, and per step on it at full speed
+    "deadlock": 0.0,  # per step stalled away from the goal for deadlock_s or longer
+    "occupancy": 0.0,  # per step on the goal
+    "coordination": 0.0,  # per step not yet arrived, times the share of teammates that have
+    "spacing": 0.0,  # per step, ramping up as the gap to the nearest robot falls below spacing
 }
 
 
@@ -50,6 +55,9 @@ class WorldConfig:
         door_period: overrides every door's period range (s), e.g. ``(4.0, 6.0)``.
         door_open_fraction: overrides every door's open share of its period (0-1).
         n_obstacles: overrides the layout's number of round obstacles.
+        goal_spacing: centre-to-centre spacing (m) of the places goals are drawn from; the
+            default, ``2 * radius + 0.1``, packs goals as tightly as robots fit. Wider spacing
+            keeps robots apart as they arrive, fewer places keep fewer goals to choose from.
         terminate_on_success: end an episode early once every robot is on its goal.
         idle_speed: below this speed (m/s) and ``idle_turn_rate`` (rad/s) a robot away from
             its goal counts as idle.
@@ -61,7 +69,12 @@ class WorldConfig:
         safety_filter: cap each robot's forward speed from its own LiDAR scan so that it stops
             ``safety_margin`` short of what lies ahead (see :mod:`mingle.world.safety`).
         safety_gain: how fast (1/s) the filter lets a robot close the free distance.
+        deadlock_s: stall time (s) away from the goal after which the ``deadlock`` term bites.
+        spacing: robot-to-robot gap (m) below which the ``spacing`` term starts to bite.
         reward: weights of the reward terms; missing terms keep their defaults.
+        reward_terms: user-written terms, name -> function of the
+            :class:`~mingle.world.metrics.StepView` (or ``"module:function"``); weight 1 unless
+            ``reward`` names them.
     """
 
     layout: str | Mapping[str, Any] | Layout = "doors"
@@ -79,6 +92,7 @@ class WorldConfig:
     door_period: tuple[float, float] | None = None
     door_open_fraction: float | None = None
     n_obstacles: int | None = None
+    goal_spacing: float | None = None
     terminate_on_success: bool = False
     idle_speed: float = 0.02
     idle_turn_rate: float = 0.1
@@ -87,7 +101,10 @@ class WorldConfig:
     safety_margin: float = 0.1
     safety_filter: bool = False
     safety_gain: float = 2.0
+    deadlock_s: float = 3.0
+    spacing: float = 0.3
     reward: Mapping[str, float] = field(default_factory=dict)
+    reward_terms: Mapping[str, Any] = field(default_factory=dict)
 
     @classmethod
     def from_kwargs(cls, kwargs: Mapping[str, Any]) -> WorldConfig:
@@ -107,6 +124,8 @@ class WorldConfig:
             "idle_speed",
             "idle_turn_rate",
             "blocked_distance",
+            "deadlock_s",
+            "spacing",
         )
         for name in positive:
             value = getattr(self, name)
@@ -118,15 +137,23 @@ class WorldConfig:
             raise ValueError(f"n_agents must be an integer >= 1, got {self.n_agents!r}")
         if self.n_obstacles is not None and (not isinstance(self.n_obstacles, int) or self.n_obstacles < 0):
             raise ValueError(f"n_obstacles must be an integer >= 0, got {self.n_obstacles!r}")
+        if self.goal_spacing is not None and (
+            not isinstance(self.goal_spacing, (int, float)) or self.goal_spacing < 2 * self.spec.radius
+        ):
+            diameter = 2 * self.spec.radius
+            raise ValueError(
+                f"goal_spacing must be a number >= the robot's diameter {diameter} m, got {self.goal_spacing!r}"
+            )
         if self.door_open_fraction is not None and not 0 <= self.door_open_fraction <= 1:
             raise ValueError(f"door_open_fraction must be in [0, 1], got {self.door_open_fraction}")
         if self.door_period is not None:
             lo, hi = self.door_period
             if not 0 < lo <= hi:
                 raise ValueError(f"door_period must be (low, high) with 0 < low <= high (s), got {self.door_period}")
-        unknown = sorted(set(self.reward) - set(DEFAULT_REWARD_WEIGHTS))
+        known = set(DEFAULT_REWARD_WEIGHTS) | set(self.reward_terms)
+        unknown = sorted(set(self.reward) - known)
         if unknown:
-            raise ValueError(f"unknown reward term(s) {unknown}; allowed: {sorted(DEFAULT_REWARD_WEIGHTS)}")
+            raise ValueError(f"unknown reward term(s) {unknown}; allowed: {sorted(known)}")
         robot_spec(self.robot)  # raises for an unknown robot
         self.lidar  # noqa: B018  (validates the LiDAR options)
         load_layout(self.layout)
@@ -150,4 +177,5 @@ class WorldConfig:
 
     @property
     def weights(self) -> dict[str, float]:
-        return {**DEFAULT_REWARD_WEIGHTS, **{k: float(v) for k, v in self.reward.items()}}
+        extra = {k: 1.0 for k in self.reward_terms}
+        return {**DEFAULT_REWARD_WEIGHTS, **extra, **{k: float(v) for k, v in self.reward.items()}}

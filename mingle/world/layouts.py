@@ -262,6 +262,8 @@ def parse_layout(spec: Mapping[str, Any]) -> Layout:
 def register_layout(spec: Mapping[str, Any] | Layout) -> Layout:
     """Check a layout and make it available by name to :func:`mingle.make_env`."""
     layout = spec if isinstance(spec, Layout) else parse_layout(spec)
+    if not _REGISTRY:
+        _load_shipped()  # first: an empty registry means "not loaded yet", and the shipped ones must stay
     _REGISTRY[layout.name] = layout
     return layout
 
@@ -270,7 +272,8 @@ def _load_shipped() -> None:
     folder = resources.files("mingle.configs").joinpath("layouts")
     for entry in sorted(folder.iterdir(), key=lambda p: p.name):
         if entry.name.endswith(".yaml"):
-            register_layout(yaml.safe_load(entry.read_text()))
+            layout = parse_layout(yaml.safe_load(entry.read_text()))
+            _REGISTRY[layout.name] = layout
 
 
 def list_layouts() -> list[str]:

@@ -42,10 +42,15 @@ class StepView:
     contact_wall: Tensor
     contact_obstacle: Tensor
     clearance: Tensor  # [B, N] gap (m) to the nearest wall, door, barrier, obstacle or robot
+    neighbour_gap: Tensor  # [B, N] gap (m) to the nearest other robot (inf when alone)
+    stalled_s: Tensor  # [B, N] time (s) away from the goal without progress towards it
     idle: Tensor
     blocked: Tensor
     dt: float
     safety_margin: float  # m
+    max_speed: float  # the robot's top forward speed (m/s)
+    deadlock_s: float  # stall time (s) after which the deadlock term bites
+    spacing: float  # robot-to-robot gap (m) the spacing term asks for
 
 
 def merge(mask: Tensor, new: StepView, old: StepView) -> StepView:
@@ -72,17 +77,25 @@ def blocked_flags(
     return ~on_goal & (front_range < blocked_distance) & (progress < min_progress)
 
 
-def summarize(rollout, dt: float = 0.1, min_idle_s: float = 2.0, deadlock_s: float = 3.0) -> dict[str, float]:
-    """Episode metrics from a rollout TensorDict [B, T] that starts at a reset.
+def stall_clock(previous: Tensor, progress: Tensor, on_goal: Tensor, dt: float, min_progress: float) -> Tensor:
+    """Seconds each robot has spent away from its goal gaining less than ``min_progress`` (m)
+    per step: ``previous + dt`` while stalled, 0 as soon as it progresses or is on its goal."""
+    stalled = ~on_goal & (progress < min_progress)
+    return torch.where(stalled, previous + dt, torch.zeros_like(previous))
 
-    Each environment's episode runs to its first ``done`` (or to the end of the rollout).
-    Returns the success rate (see the module's definition), the mean return per robot,
-    mean time-to-goal (s) of robots that arrived, the share of robots that arrived,
-    contacts begun per episode by type (counted for each robot involved), the share of
-    episodes without any contact, and the mean number of robots per episode that were
-    idle, or blocked, for at least ``min_idle_s`` seconds in total (``dt``: control period, s),
-    and the deadlock rate: the share of episodes that end with some robot away from its goal
-    and idle or blocked for every step of the last ``deadlock_s`` seconds.
+
+def episode_metrics(
+    rollout, dt: float = 0.1, min_idle_s: float = 2.0, deadlock_s: float = 3.0
+) -> dict[str, torch.Tensor]:
+    """Every metric of :func:`summarize`, episode by episode, from a rollout TensorDict [B, T].
+
+    Returns tensors [B], one value per episode under the same keys as :func:`summarize`, so
+    that their mean over episodes is the summary: ``success_rate``, ``collision_free_rate``
+    and ``deadlock_rate`` are 0 or 1, ``arrival_rate`` is the share of the team that arrived,
+    ``mean_return`` the mean over robots, collisions, ``idle_agents`` and ``blocked_agents``
+    are counts, and ``mean_time_to_goal_s`` is the mean over the robots that arrived (nan if
+    none did). ``time_to_goal_s`` [B, N] holds each robot's own time to goal (s), nan for a
+    robot that never arrived. The arguments are those of :func:`summarize`.
     """
     if dt <= 0 or min_idle_s < 0:
         raise ValueError(f"dt must be > 0 and min_idle_s >= 0 (s), got dt={dt}, min_idle_s={min_idle_s}")
@@ -112,19 +125,44 @@ def summarize(rollout, dt: float = 0.1, min_idle_s: float = 2.0, deadlock_s: flo
     deadlocked = ((stuck > 0) & ~final("on_goal").bool()).any(-1)
     reward = (rollout["next", "agents", "reward"].squeeze(-1) * live).sum(1)  # [B, N]
     arrived = final("arrived").bool()
-    ttg = final("time_to_goal")
+    ttg = torch.where(arrived, final("time_to_goal"), torch.full_like(reward, float("nan")))  # [B, N] s
+    n_arrived = arrived.sum(-1)
+    mean_ttg = torch.where(n_arrived > 0, ttg.nan_to_num(0.0).sum(-1) / n_arrived.clamp_min(1), float("nan"))
     any_contact = sum(flag(k) for k in ("collision_agent", "collision_wall", "collision_obstacle")).sum((1, 2))
     return {
-        "episodes": float(b),
-        "success_rate": final("success")[:, 0].mean().item(),
-        "mean_return": reward.mean().item(),
-        "arrival_rate": arrived.float().mean().item(),
-        "mean_time_to_goal_s": ttg[arrived].mean().item() if arrived.any() else float("nan"),
-        "collisions_agent_agent": onsets("collision_agent").mean().item(),
-        "collisions_agent_wall": onsets("collision_wall").mean().item(),
-        "collisions_agent_obstacle": onsets("collision_obstacle").mean().item(),
-        "collision_free_rate": (any_contact == 0).float().mean().item(),
-        "idle_agents": ((flag("idle").sum(1) * dt) >= min_idle_s).sum(-1).float().mean().item(),
-        "blocked_agents": ((flag("blocked").sum(1) * dt) >= min_idle_s).sum(-1).float().mean().item(),
-        "deadlock_rate": deadlocked.float().mean().item(),
+        "success_rate": final("success")[:, 0].float(),
+        "mean_return": reward.mean(-1),
+        "arrival_rate": arrived.float().mean(-1),
+        "mean_time_to_goal_s": mean_ttg,
+        "collisions_agent_agent": onsets("collision_agent").float(),
+        "collisions_agent_wall": onsets("collision_wall").float(),
+        "collisions_agent_obstacle": onsets("collision_obstacle").float(),
+        "collision_free_rate": (any_contact == 0).float(),
+        "idle_agents": ((flag("idle").sum(1) * dt) >= min_idle_s).sum(-1).float(),
+        "blocked_agents": ((flag("blocked").sum(1) * dt) >= min_idle_s).sum(-1).float(),
+        "deadlock_rate": deadlocked.float(),
+        "time_to_goal_s": ttg,
     }
+
+
+def summarize(rollout, dt: float = 0.1, min_idle_s: float = 2.0, deadlock_s: float = 3.0) -> dict[str, float]:
+    """Episode metrics from a rollout TensorDict [B, T] that starts at a reset.
+
+    Each environment's episode runs to its first ``done`` (or to the end of the rollout).
+    Returns the success rate (see the module's definition), the mean return per robot,
+    mean time-to-goal (s) of robots that arrived, the share of robots that arrived,
+    contacts begun per episode by type (counted for each robot involved), the share of
+    episodes without any contact, and the mean number of robots per episode that were
+    idle, or blocked, for at least ``min_idle_s`` seconds in total (``dt``: control period, s),
+    and the deadlock rate: the share of episodes that end with some robot away from its goal
+    and idle or blocked for every step of the last ``deadlock_s`` seconds.
+    :func:`episode_metrics` gives the same metrics episode by episode.
+    """
+    per = episode_metrics(rollout, dt=dt, min_idle_s=min_idle_s, deadlock_s=deadlock_s)
+    ttg = per.pop("time_to_goal_s")
+    arrived = ~ttg.isnan()
+    out = {"episodes": float(ttg.shape[0])}
+    out.update({k: v.mean().item() for k, v in per.items()})
+    # over every robot that arrived, not the mean of per-episode means: episodes weigh by arrivals
+    out["mean_time_to_goal_s"] = ttg[arrived].mean().item() if arrived.any() else float("nan")
+    return out

@@ -25,8 +25,8 @@ from vmas.simulator.utils import Color
 from .config import WorldConfig
 from .geometry import point_segment_distance
 from .layouts import Rect
-from .metrics import StepView, blocked_flags, idle_flags, merge
-from .rewards import weighted_terms
+from .metrics import StepView, blocked_flags, idle_flags, merge, stall_clock
+from .rewards import resolve_terms, weighted_terms
 from .safety import free_distance, limit_speed
 from .sensing import cast, corrupt
 
@@ -84,6 +84,7 @@ class MingleScenario(BaseScenario):
         cfg = WorldConfig.from_kwargs(kwargs)
         self.cfg, self.layout, self.spec, self.lidar = cfg, cfg.layout_data, cfg.spec, cfg.lidar
         self.weights = cfg.weights
+        self.extra_terms = resolve_terms(cfg.reward_terms)
         self.n = n = cfg.n_agents
         self.batch_dim, self.dev = batch_dim, torch.device(device)
         r = self.spec.radius
@@ -163,7 +164,8 @@ class MingleScenario(BaseScenario):
             members.setdefault(("goal", route.goal), []).append(i)
         self.places = []
         for (kind, rect), robots in members.items():
-            centres, jitter = _slots(rect, r, 2 * r + 0.1, walls, self.layout.half_size)
+            pitch = self.cfg.goal_spacing if kind == "goal" and self.cfg.goal_spacing else 2 * r + 0.1
+            centres, jitter = _slots(rect, r, pitch, walls, self.layout.half_size)
             if len(robots) > len(centres):
                 raise ValueError(
                     f"n_agents={self.n} is more than layout {self.layout.name!r} can hold: its {kind} region "
@@ -405,12 +407,15 @@ class MingleScenario(BaseScenario):
 
         dist = torch.linalg.vector_norm(self.goals - pos, dim=-1)
         on_goal = dist < cfg.goal_radius
+        min_progress = cfg.idle_speed * cfg.dt
         if previous is None:
             prev_dist, arrived, newly = dist, on_goal, torch.zeros_like(on_goal)
+            stalled = torch.zeros_like(dist)
         else:
             prev_dist = previous.dist
             newly = on_goal & ~previous.arrived
             arrived = previous.arrived | on_goal
+            stalled = stall_clock(previous.stalled_s, prev_dist - dist, on_goal, cfg.dt, min_progress)
         front = true_ranges[..., self._front].amin(-1)
         return StepView(
             t=self.t.clone(),
@@ -430,10 +435,15 @@ class MingleScenario(BaseScenario):
             contact_wall=contact_wall,
             contact_obstacle=contact_obstacle,
             clearance=clearance,
+            neighbour_gap=agent_gap.amin(-1),
+            stalled_s=stalled,
             idle=idle_flags(speed, turn_rate, on_goal, cfg.idle_speed, cfg.idle_turn_rate),
-            blocked=blocked_flags(front, prev_dist - dist, on_goal, cfg.blocked_distance, cfg.idle_speed * cfg.dt),
+            blocked=blocked_flags(front, prev_dist - dist, on_goal, cfg.blocked_distance, min_progress),
             dt=cfg.dt,
             safety_margin=cfg.safety_margin,
+            max_speed=self.spec.max_linear,
+            deadlock_s=cfg.deadlock_s,
+            spacing=cfg.spacing,
         )
 
     def _publish(self, rewards: bool) -> None:
@@ -441,7 +451,10 @@ class MingleScenario(BaseScenario):
         v = self.view
         self.time_to_goal = torch.where(v.arrived & (v.newly_arrived.logical_not()), self.time_to_goal, v.t[:, None])
         self.success = self.success | v.on_goal.all(-1)
-        terms = weighted_terms(v, self.weights) if rewards else {k: torch.zeros_like(v.dist) for k in self.weights}
+        if rewards:
+            terms = weighted_terms(v, self.weights, self.extra_terms)
+        else:
+            terms = {k: torch.zeros_like(v.dist) for k in self.weights}
         self.reward_terms = terms
         self._reward = sum(terms.values())
         self._obs = self._observations(v)

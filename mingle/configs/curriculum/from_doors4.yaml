@@ -1,0 +1,21 @@
+# @package _global_
+# Continue the shipped doors-4 team (4 robots, `doors`) into the hardest stage: the team
+# first meets obstacles and the narrower start strip of `doors_clutter`, then grows to 6 robots
+# with LiDAR noise. Its first stage is the doors-4 training itself (8.4M frames), so the
+# frame count of this curriculum includes those. The critic is new (pooled, any team size),
+# hence train.init_critic=false; the README gives the commands that trained the shipped team.
+algo:
+  critic_input: pooled
+env:
+  num_envs: 120            # x 450 steps (doors_clutter's 45 s horizon) = one batch of whole episodes
+train:
+  frames_per_batch: 54_000
+  minibatch_size: 5_400
+curriculum:
+  name: from_doors4
+  threshold: 0.7
+  window: 3
+  min_frames: 600_000
+  stages:
+    - {name: four-cluttered, layout: doors_clutter, n_agents: 4, n_obstacles: 3}
+    - {name: six-cluttered, layout: doors_clutter, n_agents: 6, n_obstacles: 3, lidar_noise_std: 0.01}

@@ -1,0 +1,68 @@
+"""The Dockerfile installs the tested set: the same pins as requirements-ci.txt and environment.yml."""
+
+import re
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+PINNED = ("torch", "torchrl", "tensordict", "vmas")
+
+
+def pins(lines: list[str]) -> dict[str, str]:
+    """``name==version`` requirement lines as {name: version}."""
+    out = {}
+    for line in lines:
+        m = re.fullmatch(r"\s*([A-Za-z0-9_.\-]+)==([^\s;#]+)\s*(#.*)?", line)
+        if m:
+            out[m.group(1).lower()] = m.group(2)
+    return out
+
+
+def requirements() -> dict[str, str]:
+    return pins((ROOT / "requirements-ci.txt").read_text().splitlines())
+
+
+def conda() -> tuple[str, dict[str, str]]:
+    """environment.yml's Python version and its pip pins."""
+    env = yaml.safe_load((ROOT / "environment.yml").read_text())
+    python = next(d for d in env["dependencies"] if isinstance(d, str) and d.startswith("python="))
+    pip = next(d["pip"] for d in env["dependencies"] if isinstance(d, dict) and "pip" in d)
+    return python.split("=", 1)[1], pins(pip)
+
+
+def dockerfile() -> str:
+    return (ROOT / "Dockerfile").read_text()
+
+
+def test_requirements_and_environment_pin_the_same_stack():
+    req, (_, env) = requirements(), conda()
+    for name in PINNED:
+        assert name in req and name in env, f"{name} must be pinned in both files"
+        assert req[name] == env[name], f"{name}: requirements-ci.txt {req[name]} vs environment.yml {env[name]}"
+
+
+def test_dockerfile_uses_the_same_python_and_torch():
+    text, (python, _) = dockerfile(), conda()
+    base = re.search(r"^FROM\s+python:(\d+\.\d+)", text, re.MULTILINE)
+    assert base and base.group(1) == python, "the base image's Python must match environment.yml"
+    torch_pins = set(re.findall(r"\btorch==([^\s\\]+)", text))
+    assert torch_pins == {requirements()["torch"]}, f"Dockerfile pins torch {torch_pins}"
+    assert "--index-url https://download.pytorch.org/whl/cpu" in text
+
+
+def test_dockerfile_installs_the_rest_from_requirements_in_order():
+    text = dockerfile()
+    torch_at = text.index("torch==")
+    req_at = text.index("-r requirements-ci.txt")
+    kit_at = text.index("--no-deps -e .")
+    assert torch_at < req_at < kit_at, "torch (CPU), then requirements-ci.txt, then the kit without dependencies"
+    for name in PINNED[1:]:  # pinned once, in requirements-ci.txt: a second pin here could drift
+        assert not re.search(rf"\b{name}==", text), f"the Dockerfile should take {name} from requirements-ci.txt"
+    assert re.search(r'^CMD \["make", "test"\]', text, re.MULTILINE)
+
+
+def test_dockerignore_keeps_local_builds_out():
+    ignored = (ROOT / ".dockerignore").read_text().split()
+    for entry in (".venv", "_build", "runs", ".git"):
+        assert entry in ignored
