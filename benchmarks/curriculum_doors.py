@@ -1,7 +1,7 @@
 """Curriculum against no curriculum on the hardest stage: success there, at the frames spent.
 
 The hardest stage is the last of ``curriculum=default``: ``doors_clutter`` with 6 robots,
-3 obstacles, LiDAR noise 0.01 m and a 45 s horizon. The arms, all MAPPO with the pooled
+2 obstacles, LiDAR noise 0.01 m and a 45 s horizon. The arms, all MAPPO with the pooled
 critic and 120 environments x 450 steps per batch:
 
 * **scratch**: the hardest stage from the first frame;
@@ -35,7 +35,7 @@ RESULTS = Path(__file__).resolve().parents[1] / "mingle" / "results"  # read by 
 HARDEST = [
     "env.layout=doors_clutter",
     "env.n_agents=6",
-    "+env.n_obstacles=3",
+    "+env.n_obstacles=2",
     "env.lidar_noise_std=0.01",
     "algo.critic_input=pooled",
 ]

@@ -84,7 +84,7 @@ def test_default_curriculum_ends_on_the_hardest_stage():
     cfg = mingle.config(["curriculum=default"])
     assert cfg.algo.critic_input == "pooled"
     last = cfg.curriculum.stages[-1]
-    assert (last.layout, last.n_agents, last.n_obstacles) == ("doors_clutter", 6, 3)
+    assert (last.layout, last.n_agents, last.n_obstacles) == ("doors_clutter", 6, 2)
     for stage in cfg.curriculum.stages:  # every stage builds
         options = {k: v for k, v in stage.items() if k != "name"}
         mingle.make_env(num_envs=1, **{**mingle.training.env_kwargs(cfg), **options})

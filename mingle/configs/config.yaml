@@ -4,8 +4,9 @@
 defaults:
   - env: mingle
   - algo: mappo
-  - curriculum: none      # curriculum=default: stages from easy to hard (mingle/curriculum.py)
   - _self_
+  - curriculum: none      # curriculum=default: stages from easy to hard (mingle/curriculum.py); last,
+                          # so that a curriculum's own settings (batch size, critic) win
 
 seed: 0
 device: cpu            # "cuda" where available; everything else follows it

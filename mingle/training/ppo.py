@@ -186,6 +186,10 @@ def train(cfg: DictConfig, promotion_rule: PromotionRule | None = None) -> Train
     start_time = time.perf_counter()
     frames, stage, collector = 0, 0, None
     scfg = stage_cfgs[0]
+
+    def save(name: str, **extra) -> None:  # the current stage's world, weights and frame count
+        save_checkpoint(run.dir / "checkpoints" / name, scfg, actor, critic, kwargs, obs_dim, frames=frames, **extra)
+
     try:
         while frames < t.frames:
             scfg = stage_cfgs[stage]
@@ -252,19 +256,9 @@ def train(cfg: DictConfig, promotion_rule: PromotionRule | None = None) -> Train
                     **({"stage": stage} if scheduler is not None else {}),
                 )
                 if cfg.log.checkpoint_every and len(history) % cfg.log.checkpoint_every == 0:
-                    save_checkpoint(
-                        run.dir / "checkpoints" / "latest.pt", scfg, actor, critic, kwargs, obs_dim, frames=frames
-                    )
+                    save("latest.pt")
                 if promoted:
-                    save_checkpoint(
-                        run.dir / "checkpoints" / f"stage{stage}.pt",
-                        scfg,
-                        actor,
-                        critic,
-                        kwargs,
-                        obs_dim,
-                        frames=frames,
-                    )
+                    save(f"stage{stage}.pt")
                     run.transition(scheduler.transitions[-1])
                     stage = scheduler.index
                     break
@@ -279,14 +273,8 @@ def train(cfg: DictConfig, promotion_rule: PromotionRule | None = None) -> Train
         run.close()
     seconds = history[-1]["seconds"] if history else 0.0
     extra = {"curriculum": scheduler.transitions} if scheduler is not None else {}
-    save_checkpoint(
-        checkpoint,
-        scfg,
-        actor,
-        critic,
-        kwargs,
-        obs_dim,
-        frames=frames,
+    save(
+        checkpoint.name,
         history=history,
         frames_total=prior_frames + frames,  # including the runs this one continued
         seconds_total=prior_seconds + seconds,

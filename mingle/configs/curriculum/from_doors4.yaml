@@ -13,9 +13,9 @@ train:
   minibatch_size: 5_400
 curriculum:
   name: from_doors4
-  threshold: 0.7
+  threshold: 0.6          # the four-robot stage is a stepping stone: move on once it is mostly solved
   window: 3
-  min_frames: 600_000
+  min_frames: 300_000
   stages:
-    - {name: four-cluttered, layout: doors_clutter, n_agents: 4, n_obstacles: 3}
-    - {name: six-cluttered, layout: doors_clutter, n_agents: 6, n_obstacles: 3, lidar_noise_std: 0.01}
+    - {name: four-cluttered, layout: doors_clutter, n_agents: 4, n_obstacles: 2}
+    - {name: six-cluttered, layout: doors_clutter, n_agents: 6, n_obstacles: 2, lidar_noise_std: 0.01}
