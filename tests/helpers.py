@@ -3,20 +3,14 @@
 from __future__ import annotations
 
 import torch
-import vmas
+from tensordict import TensorDict
 
-from mingle import MingleScenario
+import mingle
 
 
 def make_world(num_envs: int = 1, seed: int = 0, **options):
-    """A raw VMAS environment of the Mingle world and its scenario."""
-    options.setdefault("layout", "open")
-    options.setdefault("n_agents", 1)
-    env = vmas.make_env(
-        scenario=MingleScenario(), num_envs=num_envs, device="cpu", continuous_actions=True, seed=seed, **options
-    )
-    env.reset()
-    return env, env.scenario
+    """A raw VMAS environment of the Mingle world and its scenario (``mingle.make_world``)."""
+    return mingle.make_world(num_envs=num_envs, seed=seed, **options)
 
 
 def drive(env, v: float, w: float, steps: int):
@@ -26,3 +20,29 @@ def drive(env, v: float, w: float, steps: int):
     for _ in range(steps):
         out = env.step([action.clone() for _ in env.agents])
     return out
+
+
+def hand_rollout() -> TensorDict:
+    """A rollout [2 envs, 4 steps] of 2 robots with hand-counted metrics.
+
+    Env 0: robot 0 touches robot 1 at steps 0 and 2-3 (two onsets), robot 0 arrives at step
+    1 and robot 1 at step 3 (success at step 3), rewards 1 and 2 per step. Env 1: no contact,
+    nobody arrives, robot 0 idles for steps 0-2 (0.3 s).
+    """
+    b, t, n = 2, 4, 2
+
+    def series(values):
+        return torch.tensor(values, dtype=torch.float32).view(b, t, n, 1)
+
+    zeros = series([[[0, 0]] * t] * b)
+    info = {k: zeros.clone() for k in ("collision_wall", "collision_obstacle", "idle", "blocked", "on_goal")}
+    info["collision_agent"] = series([[[1, 1], [0, 0], [1, 1], [1, 1]], [[0, 0]] * t])
+    info["arrived"] = series([[[0, 0], [1, 0], [1, 0], [1, 1]], [[0, 0]] * t])
+    info["time_to_goal"] = series([[[0.1, 0.1], [0.2, 0.2], [0.2, 0.3], [0.2, 0.4]], [[0.1, 0.1]] * t])
+    info["success"] = series([[[0, 0], [0, 0], [0, 0], [1, 1]], [[0, 0]] * t])
+    info["idle"] = series([[[0, 0]] * t, [[1, 0], [1, 0], [1, 0], [0, 0]]])
+    reward = series([[[1, 2]] * t, [[0, 0]] * t])
+    return TensorDict(
+        {"next": {"agents": {"info": info, "reward": reward}, "done": torch.zeros(b, t, 1, dtype=torch.bool)}},
+        batch_size=[b, t],
+    )

@@ -2,11 +2,10 @@
 
 import pytest
 import torch
-from tensordict import TensorDict
 
 from mingle.world.metrics import summarize
 
-from helpers import drive, make_world
+from helpers import drive, hand_rollout, make_world
 
 
 def step_terms(env, v, w):
@@ -91,24 +90,7 @@ def test_terminate_on_success_ends_the_episode():
 
 
 def test_summarize_counts_by_hand():
-    b, t, n = 2, 4, 2
-
-    def series(values):
-        return torch.tensor(values, dtype=torch.float32).view(b, t, n, 1)
-
-    zeros = series([[[0, 0]] * t] * b)
-    info = {k: zeros.clone() for k in ("collision_wall", "collision_obstacle", "idle", "blocked", "on_goal")}
-    # env 0: robot 0 touches robot 1 twice (steps 0 and 2-3); env 1: no contact at all
-    info["collision_agent"] = series([[[1, 1], [0, 0], [1, 1], [1, 1]], [[0, 0]] * t])
-    info["arrived"] = series([[[0, 0], [1, 0], [1, 0], [1, 1]], [[0, 0]] * t])
-    info["time_to_goal"] = series([[[0.1, 0.1], [0.2, 0.2], [0.2, 0.3], [0.2, 0.4]], [[0.1, 0.1]] * t])
-    info["success"] = series([[[0, 0], [0, 0], [0, 0], [1, 1]], [[0, 0]] * t])
-    info["idle"] = series([[[0, 0]] * t, [[1, 0], [1, 0], [1, 0], [0, 0]]])
-    reward = series([[[1, 2]] * t, [[0, 0]] * t])
-    td = TensorDict(
-        {"next": {"agents": {"info": info, "reward": reward}, "done": torch.zeros(b, t, 1, dtype=torch.bool)}},
-        batch_size=[b, t],
-    )
+    td = hand_rollout()
     out = summarize(td, dt=0.1, min_idle_s=0.3)
     assert out["success_rate"] == 0.5
     assert out["arrival_rate"] == 0.5

@@ -5,10 +5,11 @@ import math
 import pytest
 import torch
 from PIL import Image
-from tensordict import TensorDict
 
 import mingle
 from mingle.training.stats import Interval, bootstrap_ci, t_critical, t_interval
+
+from helpers import hand_rollout
 
 
 # ---------------------------------------------------------------- t critical values and intervals
@@ -82,29 +83,8 @@ def test_bad_input_is_named(call, name):
 
 
 # ---------------------------------------------------------------- per-episode metrics
-def _hand_rollout():
-    """The hand-counted rollout of tests/test_rewards_metrics.py: 2 episodes, 4 steps, 2 robots."""
-    b, t, n = 2, 4, 2
-
-    def series(values):
-        return torch.tensor(values, dtype=torch.float32).view(b, t, n, 1)
-
-    zeros = series([[[0, 0]] * t] * b)
-    info = {k: zeros.clone() for k in ("collision_wall", "collision_obstacle", "idle", "blocked", "on_goal")}
-    info["collision_agent"] = series([[[1, 1], [0, 0], [1, 1], [1, 1]], [[0, 0]] * t])
-    info["arrived"] = series([[[0, 0], [1, 0], [1, 0], [1, 1]], [[0, 0]] * t])
-    info["time_to_goal"] = series([[[0.1, 0.1], [0.2, 0.2], [0.2, 0.3], [0.2, 0.4]], [[0.1, 0.1]] * t])
-    info["success"] = series([[[0, 0], [0, 0], [0, 0], [1, 1]], [[0, 0]] * t])
-    info["idle"] = series([[[0, 0]] * t, [[1, 0], [1, 0], [1, 0], [0, 0]]])
-    reward = series([[[1, 2]] * t, [[0, 0]] * t])
-    return TensorDict(
-        {"next": {"agents": {"info": info, "reward": reward}, "done": torch.zeros(b, t, 1, dtype=torch.bool)}},
-        batch_size=[b, t],
-    )
-
-
 def test_episode_metrics_by_hand_and_their_means_are_the_summary():
-    td = _hand_rollout()
+    td = hand_rollout()
     per = mingle.episode_metrics(td, dt=0.1, min_idle_s=0.3)
     assert per["success_rate"].tolist() == [1.0, 0.0]
     assert per["arrival_rate"].tolist() == [1.0, 0.0]
@@ -123,7 +103,7 @@ def test_episode_metrics_by_hand_and_their_means_are_the_summary():
 
 
 def test_mean_time_to_goal_weighs_robots_not_episodes():
-    td = _hand_rollout()
+    td = hand_rollout()
     td["next", "agents", "info", "arrived"][1, 3, 0] = 1.0  # env 1: robot 0 arrives at 0.1 s, robot 1 never
     per = mingle.episode_metrics(td, dt=0.1, min_idle_s=0.3)
     assert per["mean_time_to_goal_s"].tolist() == pytest.approx([0.3, 0.1])

@@ -146,7 +146,8 @@ def weighted_terms(
 ) -> dict[str, Tensor]:
     """Each term times its weight, [B, N]; terms with weight 0 still appear (as zeros).
     ``extra`` terms (see :func:`resolve_terms`) weigh ``weights.get(name, 1.0)``."""
-    out = {name: weights[name] * TERMS[name](view) for name in TERMS}
+    zeros = torch.zeros_like(view.dist)  # switched-off terms are logged, not computed
+    out = {name: weights[name] * TERMS[name](view) if weights[name] else zeros for name in TERMS}
     for name, term in (extra or {}).items():
         value = term(view)
         if value.shape != view.dist.shape:
