@@ -88,10 +88,11 @@ def main() -> None:
     for arm, paths in folders.items():
         for path in paths:
             run, checkpoint = read_run(path), path / "checkpoints" / "final.pt"
-            total = mingle.load_checkpoint(checkpoint).get("frames_total", run.history[-1]["frames"])
+            data = mingle.load_checkpoint(checkpoint)
             results[path.name] = {
                 "arm": arm,
-                "frames_total": total,
+                "frames_total": data.get("frames_total", run.history[-1]["frames"]),
+                "frames_before": sum(r["frames"] for r in data.get("lineage", [])),  # runs it continued, on record
                 "transitions": run.transitions,
                 "evaluation": judge(checkpoint),
                 "history": compact(run.history),
@@ -122,18 +123,25 @@ def plot(results: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 3.8), dpi=100)
-    colours = {"curriculum": "tab:green", "scratch": "tab:orange", "warm": "tab:blue"}
+    colours = iter(plt.cm.tab10.colors)
     for name, r in results.items():
         if not r.get("history"):
             continue
-        frames = [h["frames"] for h in r["history"]]
-        ax.plot(
-            frames, [h["success_rate"] for h in r["history"]], color=colours[r["arm"]], label=f"{r['arm']} ({name})"
-        )
+        colour = next(colours)
+        frames = [r.get("frames_before", 0) + h["frames"] for h in r["history"]]
+        ax.plot(frames, [h["success_rate"] for h in r["history"]], color=colour, label=f"{r['arm']} ({name})")
         for t in r["transitions"][1:]:
-            ax.axvline(t["frames"], color=colours[r["arm"]], ls=":", lw=1)
-            ax.text(t["frames"], 1.02, t["name"], rotation=90, va="bottom", ha="right", fontsize=7)
-    ax.set_xlabel("frames")
+            ax.axvline(r.get("frames_before", 0) + t["frames"], color=colour, ls=":", lw=1)
+            ax.text(
+                r.get("frames_before", 0) + t["frames"],
+                1.02,
+                t["name"],
+                rotation=90,
+                va="bottom",
+                ha="right",
+                fontsize=7,
+            )
+    ax.set_xlabel("frames (after the runs before the first on record)")
     ax.set_ylabel("success rate (stage being trained)")
     ax.set_ylim(0, 1.0)
     ax.grid(alpha=0.3)

@@ -8,6 +8,7 @@ to ``mingle/pretrained/<name>.pt`` (plus its evaluation card ``<name>.json``).
     python benchmarks/train_doors.py --ship                      # doors-4: 4 robots, doors
     python benchmarks/train_doors.py --name curriculum-doors-6 --ship curriculum=default train.frames=10200000
     python benchmarks/train_doors.py train.init=runs/doors-4/checkpoints/final.pt   # train on
+    python benchmarks/train_doors.py --name curriculum-doors-6 --ship --reuse runs/cd6-polish  # judge a finished run
 """
 
 from __future__ import annotations
@@ -32,22 +33,28 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--name", default="doors-4")
     parser.add_argument("--ship", action="store_true", help="copy the checkpoint into mingle/pretrained/")
+    parser.add_argument("--reuse", type=Path, help="judge this finished run folder instead of training")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
 
-    cfg = mingle.config(["log.name=" + args.name, *args.overrides])
-    result = mingle.train(cfg)
-    kwargs = mingle.load_checkpoint(result.checkpoint)["env_kwargs"]
+    if args.reuse is not None:
+        run_dir = args.reuse
+        checkpoint = run_dir / "checkpoints" / "final.pt"
+        history = mingle.load_checkpoint(checkpoint)["history"]
+    else:
+        result = mingle.train(mingle.config(["log.name=" + args.name, *args.overrides]))
+        run_dir, checkpoint, history = result.run_dir, result.checkpoint, result.history
+    kwargs = mingle.load_checkpoint(checkpoint)["env_kwargs"]
     env = mingle.make_env(num_envs=100, seed=args.eval_seed, **kwargs)
-    policy = mingle.load_policy(result.checkpoint, env=env)
+    policy = mingle.load_policy(checkpoint, env=env)
     metrics = mingle.evaluate(policy, env, args.episodes, seed=args.eval_seed)
     sampled = mingle.evaluate(policy, env, args.episodes, seed=args.eval_seed, deterministic=False)
 
-    saved = mingle.load_checkpoint(result.checkpoint)
+    saved = mingle.load_checkpoint(checkpoint)
     frames, seconds = saved["frames_total"], saved["seconds_total"]
     print(f"\ntrained {frames:,.0f} frames in {seconds:.0f} s ({frames / seconds:.0f} frames/s), earlier runs included")
-    collect = sum(h["collect_fps"] for h in result.history) / len(result.history)
-    update = sum(h["train_fps"] for h in result.history) / len(result.history)
+    collect = sum(h["collect_fps"] for h in history) / len(history)
+    update = sum(h["train_fps"] for h in history) / len(history)
     print(f"throughput per iteration: collection {collect:,.0f} frames/s, update {update:,.0f} frames/s")
     print(f"evaluation on {args.episodes} episodes, seeds from {args.eval_seed}:")
     print(f"  {'':<26} {'mode':>8} {'sampled':>8}")
@@ -60,10 +67,10 @@ def main() -> None:
         "evaluation": metrics,
         "evaluation_sampled": sampled,
     }
-    (result.run_dir / "evaluation.json").write_text(json.dumps(card, indent=2))
+    (run_dir / "evaluation.json").write_text(json.dumps(card, indent=2))
     if args.ship:
         PRETRAINED.mkdir(exist_ok=True)
-        shutil.copyfile(result.checkpoint, PRETRAINED / f"{args.name}.pt")
+        shutil.copyfile(checkpoint, PRETRAINED / f"{args.name}.pt")
         (PRETRAINED / f"{args.name}.json").write_text(json.dumps(card, indent=2))
         print(f"shipped as {PRETRAINED / (args.name + '.pt')}")
 

@@ -106,6 +106,26 @@ def test_training_can_start_from_a_checkpoint(trained, tmp_path):
         mingle.train(cfg)
 
 
+def test_a_chain_of_runs_keeps_every_learning_curve(trained, tmp_path):
+    cfg = small("env.n_agents=1", "train.frames=320", f"train.init={trained.checkpoint}", f"log.dir={tmp_path}")
+    cfg.log.progress = cfg.log.gif = False
+    cfg.log.name = "second"
+    second = mingle.train(cfg)
+    cfg.train.init, cfg.log.name = str(second.checkpoint), "third"
+    third = mingle.load_checkpoint(mingle.train(cfg).checkpoint)
+    first = mingle.load_checkpoint(trained.checkpoint)
+    assert [run["name"] for run in third["lineage"]] == [first["config"]["log"]["name"], "second"]
+    assert [run["frames"] for run in third["lineage"]] == [3200, 320]
+
+    def curve(history):  # (nan-free columns: nan != nan)
+        return [(row["frames"], row["mean_episode_reward"]) for row in history]
+
+    assert curve(third["lineage"][0]["history"]) == curve(first["history"])
+    assert curve(third["lineage"][1]["history"]) == curve(second.history)
+    assert third["frames_total"] == 3200 + 320 + 320
+    assert "lineage" not in first  # a run from scratch continues nothing
+
+
 def test_loading_into_a_world_of_another_observation_size_fails(trained):
     env = mingle.make_env(layout="open", n_agents=1, num_envs=2, n_rays=12)
     with pytest.raises(ValueError, match="expects observations of size 36 but this env gives 24"):
@@ -213,6 +233,7 @@ def test_config_composes_groups_and_overrides():
         ("env=vmas", "VMAS scenarios have no global 'state'"),
         ("device=gpu0", "device must be a torch device"),
         ("train.critic_loss=huber", "train.critic_loss must be"),
+        ("train.lr_final=-0.1", r"train.lr_final must be in \[0.0, 1.0\]"),
     ],
 )
 def test_bad_configuration_is_named(override, message):
@@ -226,6 +247,23 @@ def test_penalty_warmup_ramps_the_contact_weights():
     cfg = small("train.frames=1000", "train.penalty_warmup=0.5", "train.penalty_start=0.2")
     assert [penalty_scale(f, cfg) for f in (0, 250, 500, 900)] == pytest.approx([0.2, 0.6, 1.0, 1.0])
     assert penalty_scale(0, small()) == 1.0  # no warm-up by default
+
+
+def test_learning_rate_falls_linearly_to_lr_final():
+    from mingle.training.ppo import learning_rate
+
+    cfg = small("train.frames=1000", "train.lr=0.004", "train.lr_final=0.001")
+    assert [learning_rate(f, cfg) for f in (0, 500, 1000, 1200)] == pytest.approx([0.004, 0.0025, 0.001, 0.001])
+    assert learning_rate(700, small("train.lr=0.002")) == 0.002  # constant by default
+
+
+def test_training_logs_the_annealed_step_size(tmp_path):
+    cfg = small(f"log.dir={tmp_path}", "log.name=lr", "train.frames=1280", "train.lr=0.002", "train.lr_final=0.0")
+    cfg.log.progress = cfg.log.gif = False
+    result = mingle.train(cfg)
+    per_batch = cfg.train.frames_per_batch / cfg.train.frames
+    expected = [0.002 * (1 - k * per_batch) for k in range(len(result.history))]
+    assert [row["lr"] for row in result.history] == pytest.approx(expected)
 
 
 def test_wandb_without_the_package_is_explained(tmp_path):

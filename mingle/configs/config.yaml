@@ -19,6 +19,7 @@ train:
   epochs: 5                # passes over each batch
   minibatch_size: 6_000    # frames per gradient step
   lr: 3.0e-4
+  lr_final: null           # a number: lr falls linearly to it over train.frames (null: constant)
   max_grad_norm: 1.0
   gamma: 0.99
   lmbda: 0.95              # GAE lambda

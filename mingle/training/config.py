@@ -63,6 +63,8 @@ def check_config(cfg: DictConfig) -> None:
     if t.frames < t.frames_per_batch:
         raise ValueError(f"train.frames ({t.frames}) must be >= train.frames_per_batch ({t.frames_per_batch})")
     _in_range(cfg, "train.lr", 0.0, 1.0, open_low=True)
+    if cfg.train.get("lr_final") is not None:
+        _in_range(cfg, "train.lr_final", 0.0, 1.0)
     _in_range(cfg, "train.gamma", 0.0, 1.0, open_low=True)
     _in_range(cfg, "train.lmbda", 0.0, 1.0)
     _in_range(cfg, "train.clip_epsilon", 0.0, 1.0, open_low=True)

@@ -88,6 +88,18 @@ def penalty_scale(frames: int, cfg: DictConfig) -> float:
     return start + (1.0 - start) * frames / warmup
 
 
+def learning_rate(frames: int, cfg: DictConfig) -> float:
+    """Adam's step size after ``frames`` frames: ``train.lr`` throughout, or, with
+    ``train.lr_final`` set, a straight line from ``train.lr`` at 0 frames to ``train.lr_final``
+    at ``train.frames`` (annealing steadies the last updates of a long run)."""
+    t = cfg.train
+    final = t.get("lr_final")
+    if final is None:
+        return float(t.lr)
+    share = min(frames / t.frames, 1.0)
+    return float(t.lr + (final - t.lr) * share)
+
+
 def _build(env, cfg: DictConfig, obs_norm, state_norm):
     """Actor, critic, PPO loss and optimiser for ``env``."""
     t, algo = cfg.train, cfg.algo
@@ -159,12 +171,13 @@ def train(cfg: DictConfig, promotion_rule: PromotionRule | None = None) -> Train
     if cfg.algo.normalise_obs:
         obs_norm, state_norm = input_statistics(env, seed=cfg.seed)
     actor, critic, loss, optim = _build(env, cfg, obs_norm, state_norm)
-    prior_frames, prior_seconds = 0, 0.0
+    prior_frames, prior_seconds, lineage = 0, 0.0, []
     if t.init:  # continue from a checkpoint: its weights and its input statistics
         start = load_checkpoint(t.init)
         earlier = start.get("history") or [{}]
         prior_frames = start.get("frames_total", start.get("frames", 0))
         prior_seconds = start.get("seconds_total", earlier[-1].get("seconds", 0.0))
+        lineage = continued_runs(start)
         if start["obs_dim"] != env.observation_spec[OBS_KEY].shape[-1]:
             raise ValueError(f"train.init {t.init}: observation size {start['obs_dim']} does not fit this world")
         actor.load_state_dict(start["actor"])
@@ -188,6 +201,8 @@ def train(cfg: DictConfig, promotion_rule: PromotionRule | None = None) -> Train
     scfg = stage_cfgs[0]
 
     def save(name: str, **extra) -> None:  # the current stage's world, weights and frame count
+        if lineage:
+            extra["lineage"] = lineage
         save_checkpoint(run.dir / "checkpoints" / name, scfg, actor, critic, kwargs, obs_dim, frames=frames, **extra)
 
     try:
@@ -233,6 +248,8 @@ def train(cfg: DictConfig, promotion_rule: PromotionRule | None = None) -> Train
             tick = time.perf_counter()
             for batch in collector:
                 collect_fps = batch.numel() / (time.perf_counter() - tick)
+                for group in optim.param_groups:
+                    group["lr"] = learning_rate(frames, cfg)
                 row = {"collect_fps": collect_fps, **_update(batch, loss, optim, buffer, cfg, collector)}
                 frames += batch.numel()
                 scale = set_penalties(frames)  # for the next batch
@@ -243,6 +260,7 @@ def train(cfg: DictConfig, promotion_rule: PromotionRule | None = None) -> Train
                     **row,
                     **_episode_metrics(batch, scfg, horizon, dt),
                     "penalty_scale": scale,
+                    "lr": optim.param_groups[0]["lr"],
                 }
                 if scheduler is not None:
                     row["stage"] = stage
@@ -284,6 +302,19 @@ def train(cfg: DictConfig, promotion_rule: PromotionRule | None = None) -> Train
     if cfg.log.gif and scfg.env.kind == "mingle":
         _final_gif(scfg, actor, run.dir / "final.gif", cfg.log.gif_steps or horizon)
     return TrainResult(actor, critic, run.dir, checkpoint, history, extra.get("curriculum", []))
+
+
+def continued_runs(start: dict) -> list[dict]:
+    """The runs behind checkpoint ``start``, oldest first, each as ``{"name", "frames",
+    "history", "curriculum"}``: its own ``"lineage"`` followed by itself. A run that continues
+    ``start`` stores this under ``"lineage"``, so a chain of runs keeps every learning curve."""
+    own = {
+        "name": start.get("config", {}).get("log", {}).get("name") or "",
+        "frames": start.get("frames", 0),
+        "history": start.get("history", []),
+        "curriculum": start.get("curriculum", []),
+    }
+    return [*start.get("lineage", []), own]
 
 
 def _update(batch, loss, optim, buffer, cfg: DictConfig, collector) -> dict[str, float]:
