@@ -127,20 +127,12 @@ def plot(results: dict, path: Path) -> None:
     for name, r in results.items():
         if not r.get("history"):
             continue
-        colour = next(colours)
-        frames = [r.get("frames_before", 0) + h["frames"] for h in r["history"]]
+        colour, offset = next(colours), r.get("frames_before", 0)
+        frames = [offset + h["frames"] for h in r["history"]]
         ax.plot(frames, [h["success_rate"] for h in r["history"]], color=colour, label=f"{r['arm']} ({name})")
         for t in r["transitions"][1:]:
-            ax.axvline(r.get("frames_before", 0) + t["frames"], color=colour, ls=":", lw=1)
-            ax.text(
-                r.get("frames_before", 0) + t["frames"],
-                1.02,
-                t["name"],
-                rotation=90,
-                va="bottom",
-                ha="right",
-                fontsize=7,
-            )
+            ax.axvline(offset + t["frames"], color=colour, ls=":", lw=1)
+            ax.text(offset + t["frames"], 1.02, t["name"], rotation=90, va="bottom", ha="right", fontsize=7)
     ax.set_xlabel("frames (after the runs before the first on record)")
     ax.set_ylabel("success rate (stage being trained)")
     ax.set_ylim(0, 1.0)

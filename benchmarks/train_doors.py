@@ -8,7 +8,7 @@ to ``mingle/pretrained/<name>.pt`` (plus its evaluation card ``<name>.json``).
     python benchmarks/train_doors.py --ship                      # doors-4: 4 robots, doors
     python benchmarks/train_doors.py --name curriculum-doors-6 --ship curriculum=default train.frames=10200000
     python benchmarks/train_doors.py train.init=runs/doors-4/checkpoints/final.pt   # train on
-    python benchmarks/train_doors.py --name curriculum-doors-6 --ship --reuse runs/cd6-polish  # judge a finished run
+    python benchmarks/train_doors.py --name curriculum-doors-6 --ship --reuse runs/curriculum-doors-6  # judge a run
 """
 
 from __future__ import annotations
