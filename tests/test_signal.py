@@ -231,8 +231,23 @@ def _greedy(sc) -> torch.Tensor:
         ({"deadlock_s": float("nan")}, "deadlock_s must be a positive finite number"),
         ({"goal_radius": float("nan")}, "goal_radius must be a positive finite number"),
         ({"max_steps": 0}, "max_steps must be None or an integer >= 1"),
+        ({"team_reward": "yes"}, "team_reward must be True or False"),
     ],
 )
 def test_bad_signal_options_are_named(options, message):
     with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)").replace("]", r"\]")):
         mingle.make_env(layout="open", n_agents=1, num_envs=1, **options)
+
+
+def test_team_reward_gives_every_robot_the_mean_of_the_robots_own_rewards():
+    own_env, own = make_world(layout="corridor", n_agents=3, num_envs=4, seed=5)
+    team_env, team = make_world(layout="corridor", n_agents=3, num_envs=4, seed=5, team_reward=True)
+    gen = torch.Generator().manual_seed(0)
+    for _ in range(15):
+        u = [(torch.rand(4, 2, generator=gen) - 0.5) * torch.tensor([0.44, 4.0]) for _ in range(3)]
+        own_out = own_env.step([x.clone() for x in u])
+        team_out = team_env.step([x.clone() for x in u])
+        own_r, team_r = torch.stack(own_out[1], -1), torch.stack(team_out[1], -1)
+        assert torch.allclose(team_r, own_r.mean(-1, keepdim=True).expand_as(own_r), atol=1e-6)
+        assert torch.allclose(sum(team.reward_terms.values()), own_r, atol=1e-6)  # the terms stay per robot
+    assert own_r.std(-1).max() > 0  # the robots' own rewards differed, so the mean changed something

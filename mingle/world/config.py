@@ -61,6 +61,9 @@ class WorldConfig:
         goal_spacing: centre-to-centre spacing (m) of the places goals are drawn from; the
             default, ``2 * radius + 0.1``, packs goals as tightly as robots fit. Wider spacing
             keeps robots apart as they arrive, fewer places keep fewer goals to choose from.
+        team_reward: every robot receives the team's mean reward, so each robot's return
+            depends on what its teammates do (a cooperative game with one shared objective;
+            the per-term logs stay per robot).
         terminate_on_success: end an episode early once every robot is on its goal (a true
             terminal: ``("next", "terminated")``); otherwise every episode ends at the horizon, a
             time limit, reported as ``("next", "truncated")``.
@@ -111,6 +114,7 @@ class WorldConfig:
     door_open_fraction: float | None = None
     n_obstacles: int | None = None
     goal_spacing: float | None = None
+    team_reward: bool = False
     terminate_on_success: bool = False
     max_steps: int | None = None
     gamma: float = 0.99
@@ -157,6 +161,9 @@ class WorldConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+        for name in ("team_reward", "terminate_on_success", "time_in_state", "time_in_obs"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         if isinstance(self.gamma, bool) or not isinstance(self.gamma, (int, float)) or not 0 < self.gamma <= 1:
             raise ValueError(f"gamma must be a number in (0, 1], got {self.gamma!r}")
         if self.max_steps is not None and (

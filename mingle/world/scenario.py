@@ -486,7 +486,10 @@ class MingleScenario(BaseScenario):
         else:
             terms = {k: torch.zeros_like(v.dist) for k in self.weights}
         self.reward_terms = terms
-        self._reward = sum(terms.values())
+        reward = sum(terms.values())
+        if self.cfg.team_reward:  # one objective for the team: every robot gets the mean
+            reward = reward.mean(-1, keepdim=True).expand_as(reward).clone()
+        self._reward = reward
         self._obs = self._observations(v)
         self._state = self._global_state(v)
         flags = {

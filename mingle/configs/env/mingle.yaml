@@ -11,5 +11,6 @@ lidar_noise_std: 0.0
 lidar_dropout: 0.0
 safety_filter: true       # the robot's LiDAR speed limit (mingle/world/safety.py), like nav2's
                           # collision monitor; set false to see what the policy alone does
+team_reward: false        # true: every robot gets the team's mean reward (one shared objective)
 horizon_as_terminal: false   # the horizon is a time limit: truncated, and GAE bootstraps there
 reward: {}                # weights of reward terms, e.g. {time: 0.05}
