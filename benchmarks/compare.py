@@ -100,11 +100,16 @@ def train_seed(
 
 
 def evaluate_checkpoint(
-    checkpoint: str | Path, episodes: int = 500, eval_seed: int = 10_000, num_envs: int = 100
+    checkpoint: str | Path,
+    episodes: int = 500,
+    eval_seed: int = 10_000,
+    num_envs: int = 100,
+    world: dict | None = None,
 ) -> dict[str, dict[str, float]]:
-    """:func:`mingle.evaluate`'s metrics of a checkpoint's policy in its own world, for each
-    way of acting (``"sampled"``, ``"mode"``), on ``episodes`` episodes from ``eval_seed`` on."""
-    kwargs = mingle.load_checkpoint(checkpoint)["env_kwargs"]
+    """:func:`mingle.evaluate`'s metrics of a checkpoint's policy, for each way of acting
+    (``"sampled"``, ``"mode"``), on ``episodes`` episodes from ``eval_seed`` on: in ``world``
+    (``make_env`` options) or, by default, in the world the checkpoint last trained in."""
+    kwargs = world if world is not None else mingle.load_checkpoint(checkpoint)["env_kwargs"]
     env = mingle.make_env(num_envs=min(num_envs, episodes), seed=eval_seed, **kwargs)
     policy = mingle.load_policy(checkpoint, env=env)
     out = {}
@@ -285,6 +290,7 @@ def run_comparison(
     results_dir: str | Path | None = None,
     plots_dir: str | Path | None = None,
     command: str = "",
+    judge_in: Sequence[str] | None = None,
 ) -> dict:
     """Train (or reuse) and evaluate every arm and seed, then write ``<results_dir>/<name>.json``
     and ``<plots_dir>/<name>.png``; returns the results dictionary.
@@ -294,7 +300,9 @@ def run_comparison(
     the two arms whose difference ``comparison`` reports (``None``: the first two arms).
     ``eval_only``: evaluate existing runs, train nothing (a missing one is a ``ValueError``).
     ``command``: what to record as the command that reproduces the file. ``results_dir`` and
-    ``plots_dir`` default to ``mingle/results`` and ``benchmarks/results``.
+    ``plots_dir`` default to ``mingle/results`` and ``benchmarks/results``. ``judge_in``:
+    overrides whose world every policy is evaluated in (e.g. a curriculum's last stage, which
+    a curriculum arm may not have reached); ``None``: each run's own last world.
     """
     seeds = list(range(seeds)) if isinstance(seeds, int) else [int(s) for s in seeds]
     if not seeds or len(set(seeds)) != len(seeds) or min(seeds) < 0 or max(seeds) >= eval_seed:
@@ -323,8 +331,10 @@ def run_comparison(
                 _, trained = train_seed(name, arm, overrides, s, frames, runs)
                 print(f"{arm} seed {s}: {'trained' if trained else 'finished run reused'}", flush=True)
 
+    world = None if judge_in is None else mingle.training.env_kwargs(mingle.config(list(judge_in)))
     results: dict = {
         "command": command,
+        "judged_in": world,
         "commit": git_commit(),
         "frames_per_run": frames,
         "machine": machine(),
@@ -339,7 +349,7 @@ def run_comparison(
         for s in seeds:
             final = run_dir(runs, name, arm, s) / "checkpoints" / "final.pt"
             saved = mingle.load_checkpoint(final)
-            evaluation = evaluate_checkpoint(final, episodes, eval_seed)
+            evaluation = evaluate_checkpoint(final, episodes, eval_seed, world=world)
             records.append(
                 {
                     "seed": s,
@@ -348,6 +358,9 @@ def run_comparison(
                     "evaluation": evaluation,
                 }
             )
+            folder = run_dir(runs, name, arm, s)
+            if (folder / "curriculum.csv").is_file():  # when each stage began, in frames
+                records[-1]["stages"] = [{"name": t["name"], "frames": t["frames"]} for t in read_run(folder).transitions]
             rates = ", ".join(f"{a} {evaluation[a]['success_rate']:.3f}" for a in ACTIONS)
             print(f"{arm} seed {s}: success {rates} on {episodes} episodes", flush=True)
         results["arms"][arm] = {
@@ -399,13 +412,15 @@ def cli(
     description: str = "",
     script: str | None = None,
     argv: Sequence[str] | None = None,
+    judge_in: Sequence[str] | None = None,
 ) -> dict:
     """A benchmark's command line: ``--seeds N --frames F --episodes E --eval-seed S --threads T
     [--arms A B ...] [--eval-only] [--runs DIR] [overrides ...]`` (overrides go to every arm).
 
     ``seeds`` and ``frames`` are the defaults; ``script`` (default ``<name>.py``) is the file in
     ``benchmarks/`` named in the recorded command, which spells out every option but
-    ``--eval-only`` (the file's numbers come from the runs that command trains).
+    ``--eval-only`` (the file's numbers come from the runs that command trains). ``judge_in``:
+    see :func:`run_comparison`.
     """
     parser = argparse.ArgumentParser(description=description or f"compare {', '.join(arms)}")
     parser.add_argument("--seeds", type=int, default=seeds, help="training seeds 0 .. N-1 per arm")
@@ -444,4 +459,5 @@ def cli(
         threads=args.threads,
         runs=args.runs,
         command=command,
+        judge_in=judge_in,
     )

@@ -84,6 +84,7 @@ def test_results_file_has_the_documented_format(first):
     assert on_disk == results
     assert list(results) == [
         "command",
+        "judged_in",
         "commit",
         "frames_per_run",
         "machine",
@@ -122,6 +123,20 @@ def test_evaluation_is_the_policy_on_unseen_episodes(first):
     record = results["arms"]["ippo"]["seeds"][1]["evaluation"]
     assert record["mode"] == pytest.approx(mingle.evaluate(policy, env, EPISODES, seed=10_000, deterministic=True))
     assert record["sampled"] == pytest.approx(mingle.evaluate(policy, env, EPISODES, seed=10_000, deterministic=False))
+
+
+def test_judge_in_evaluates_every_policy_in_the_world_it_names(first, tmp_path):
+    root, own, _ = first
+    strict = [o.replace("goal_radius=1.5", "goal_radius=0.2") for o in TINY]  # a smaller goal than 1.5 m
+    results = run(root, eval_only=True, judge_in=strict, results_dir=tmp_path, plots_dir=tmp_path)
+    world = mingle.training.env_kwargs(mingle.config(strict))
+    assert results["judged_in"] == world and own["judged_in"] is None
+    checkpoint = root / "runs" / "tiny" / "mappo" / "seed0" / "checkpoints" / "final.pt"
+    env = mingle.make_env(num_envs=EPISODES, seed=10_000, **world)
+    expected = mingle.evaluate(mingle.load_policy(checkpoint, env=env), env, EPISODES, seed=10_000, deterministic=True)
+    expected = compare._finite(expected)  # as the results file stores it: nan (nobody arrived) as None
+    assert results["arms"]["mappo"]["seeds"][0]["evaluation"]["mode"] == pytest.approx(expected)
+    assert expected != pytest.approx(own["arms"]["mappo"]["seeds"][0]["evaluation"]["mode"])
 
 
 def test_summaries_are_what_the_seeds_give(first):
