@@ -40,7 +40,7 @@ sphinx:
     - sphinx_exercise
     - sphinx-mathjax-offline   # MathJax served from the site itself: math renders offline
   local_extensions:
-    mingle_book: book/_ext     # exercises numbered per chapter (Exercise 4.1), scripts once per page
+    mingle_book: book/_ext     # exercises numbered per chapter (Exercise 5.1), scripts once per page
   config:
     # the theme's colour mode on a first visit (unset, the theme logs a console error on every first page)
     html_context: {default_mode: auto}

@@ -9,19 +9,19 @@ parts:
       - file: notebooks/01_many_agents
       - file: notebooks/02_torchrl_tensordict
       - file: notebooks/03_mingle_world
-      - file: notebooks/04_ctde
+      - file: notebooks/05_ctde
   - caption: Shaping and curricula
     chapters:
-      - file: notebooks/05_reward_shaping
-      - file: notebooks/06_curriculum
+      - file: notebooks/06_reward_shaping
+      - file: notebooks/07_curriculum
   - caption: Judging and deploying
     chapters:
-      - file: notebooks/07_judging_a_team
-      - file: notebooks/08_robust_perception
+      - file: notebooks/08_judging_a_team
+      - file: notebooks/09_robust_perception
   - caption: Your project
     chapters:
-      - file: notebooks/09_capstone
-      - file: notebooks/10_beyond
+      - file: notebooks/10_capstone
+      - file: notebooks/11_beyond
   - caption: Reference
     chapters:
       - file: book/instructors

@@ -35,7 +35,7 @@ def test_the_config_loads_the_books_extensions():
 
 @pytest.mark.parametrize(
     ("docname", "number"),
-    [("notebooks/04_ctde", 4), ("notebooks/10_beyond", 10), ("notebooks/00_welcome", 0), ("book/instructors", None)],
+    [("notebooks/05_ctde", 5), ("notebooks/11_beyond", 11), ("notebooks/00_welcome", 0), ("book/instructors", None)],
 )
 def test_the_chapter_number_is_the_file_names_prefix(docname, number):
     assert ext.chapter_number(docname) == number
@@ -44,16 +44,16 @@ def test_the_chapter_number_is_the_file_names_prefix(docname, number):
 def test_exercises_are_numbered_per_chapter_in_page_order():
     numbers = {
         "notebooks/03_mingle_world": {"exercise": {"b": (12,), "a": (11,)}, "figure": {"f": (3,)}},
-        "notebooks/04_ctde": {"exercise": {"x": (17,), "w": (16,), "z": (19,), "y": (18,)}},
+        "notebooks/05_ctde": {"exercise": {"x": (17,), "w": (16,), "z": (19,), "y": (18,)}},
         "book/instructors": {"exercise": {"q": (20,)}},
-        "notebooks/05_reward_shaping": {"figure": {"g": (4,)}},
+        "notebooks/06_reward_shaping": {"figure": {"g": (4,)}},
     }
     changed = ext.per_chapter(numbers)
-    assert numbers["notebooks/04_ctde"]["exercise"] == {"w": (4, 1), "x": (4, 2), "y": (4, 3), "z": (4, 4)}
+    assert numbers["notebooks/05_ctde"]["exercise"] == {"w": (5, 1), "x": (5, 2), "y": (5, 3), "z": (5, 4)}
     assert numbers["notebooks/03_mingle_world"]["exercise"] == {"a": (3, 1), "b": (3, 2)}
     assert numbers["notebooks/03_mingle_world"]["figure"] == {"f": (3,)}, "only exercises are renumbered"
     assert numbers["book/instructors"]["exercise"] == {"q": (20,)}, "a page without a chapter prefix keeps Sphinx's"
-    assert sorted(changed) == ["notebooks/03_mingle_world", "notebooks/04_ctde"]
+    assert sorted(changed) == ["notebooks/03_mingle_world", "notebooks/05_ctde"]
     assert ext.per_chapter(numbers) == [], "renumbering twice changes nothing"
 
 
@@ -97,7 +97,7 @@ def _kit(tmp_path: Path) -> Path:
     (root / "mingle" / "configs" / "config.yaml").write_text("seed: 0\n")
     (root / "_config.yml").write_text("title: t\n")
     (root / "notebooks").mkdir()
-    (root / "notebooks" / "04_ctde.ipynb").write_text("{}")
+    (root / "notebooks" / "05_ctde.ipynb").write_text("{}")
     return root
 
 
@@ -105,7 +105,7 @@ def test_the_fingerprint_follows_the_kit_and_the_fast_switch_but_not_the_chapter
     root = _kit(tmp_path)
     base = build.fingerprint(root, {})
     assert build.fingerprint(root, {}) == base
-    (root / "notebooks" / "04_ctde.ipynb").write_text('{"cells": []}')  # the cache itself keys on chapters
+    (root / "notebooks" / "05_ctde.ipynb").write_text('{"cells": []}')  # the cache itself keys on chapters
     assert build.fingerprint(root, {}) == base
     pycache = root / "mingle" / "__pycache__"
     pycache.mkdir()
@@ -137,23 +137,23 @@ def test_invalidate_clears_the_cache_only_when_the_kit_changed(tmp_path):
 
 
 def test_every_chapter_has_its_own_colab_button():
-    url = browser.colab_url(CONFIG, "notebooks/04_ctde.html")
+    url = browser.colab_url(CONFIG, "notebooks/05_ctde.html")
     repo = CONFIG["repository"]["url"].removeprefix("https://github.com/")
     branch = CONFIG["repository"]["branch"]
-    assert url == f"https://colab.research.google.com/github/{repo}/blob/{branch}/notebooks/04_ctde.ipynb"
+    assert url == f"https://colab.research.google.com/github/{repo}/blob/{branch}/notebooks/05_ctde.ipynb"
     assert browser.colab_url(CONFIG, "book/instructors.html") is None
     moved = {**CONFIG, "repository": {**CONFIG["repository"], "path_to_book": "docs/", "branch": "v0.2.0"}}
-    assert browser.colab_url(moved, "notebooks/04_ctde.html").endswith("/blob/v0.2.0/docs/notebooks/04_ctde.ipynb")
+    assert browser.colab_url(moved, "notebooks/05_ctde.html").endswith("/blob/v0.2.0/docs/notebooks/05_ctde.ipynb")
 
 
 def test_the_browser_test_visits_pages_and_maps_urls_to_files(tmp_path):
-    for rel in ("index.html", "notebooks/04_ctde.html", "_static/x.html", "_sources/y.html", "search.html"):
+    for rel in ("index.html", "notebooks/05_ctde.html", "_static/x.html", "_sources/y.html", "search.html"):
         (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
         (tmp_path / rel).write_text("<html></html>")
-    assert browser.pages_of(tmp_path) == ["index.html", "notebooks/04_ctde.html", "search.html"]
+    assert browser.pages_of(tmp_path) == ["index.html", "notebooks/05_ctde.html", "search.html"]
     origin = "http://127.0.0.1:8000"
-    assert browser.local_file(tmp_path, origin, f"{origin}/notebooks/04_ctde.html#ch4-ex1") == (
-        tmp_path / "notebooks" / "04_ctde.html"
+    assert browser.local_file(tmp_path, origin, f"{origin}/notebooks/05_ctde.html#ch5-ex1") == (
+        tmp_path / "notebooks" / "05_ctde.html"
     )
     assert browser.local_file(tmp_path, origin, f"{origin}/notebooks/") == tmp_path / "notebooks" / "index.html"
     assert browser.local_file(tmp_path, origin, "https://github.com/mingle-rl/mingle") is None

@@ -159,7 +159,7 @@ def _deadlock_onset(pattern, steps: int = 100) -> float:
 @pytest.mark.parametrize(
     "pattern",
     [
-        lambda k: 0.2 if (k // 5) % 2 == 0 else -0.2,  # chapter 5's rocking robot
+        lambda k: 0.2 if (k // 5) % 2 == 0 else -0.2,  # chapter 6's rocking robot
         lambda k: 0.02 if k % 2 == 0 else -0.019,  # creeps forward and back
         lambda k: 0.0,  # stands still
     ],

@@ -1,7 +1,7 @@
 """Sphinx tweaks for the Mingle book (loaded through ``sphinx.local_extensions`` in ``_config.yml``).
 
-* Exercises are numbered per chapter: the third exercise of ``notebooks/04_ctde`` is
-  "Exercise 4.3", wherever it is shown (its caption, the "Solution to" title, ``{numref}``).
+* Exercises are numbered per chapter: the third exercise of ``notebooks/05_ctde`` is
+  "Exercise 5.3", wherever it is shown (its caption, the "Solution to" title, ``{numref}``).
   The chapter number is the numeric prefix of the chapter's file name, so renumbering a
   chapter means renaming its file and nothing else. Pages without such a prefix keep
   Sphinx's own numbers.
@@ -22,7 +22,7 @@ FIGTYPE = "exercise"
 
 
 def chapter_number(docname: str) -> int | None:
-    """The chapter number of a page, from its file name's numeric prefix ("notebooks/04_ctde" -> 4)."""
+    """The chapter number of a page, from its file name's numeric prefix ("notebooks/05_ctde" -> 5)."""
     m = CHAPTER.match(PurePosixPath(docname).name)
     return int(m.group(1)) if m else None
 

@@ -1,4 +1,4 @@
-"""Chapter 5 exercises: deadlock terms, from the stall clock up to net progress over a window."""
+"""Chapter 5 exercises: generalised advantage estimation by hand."""
 
 from __future__ import annotations
 
@@ -8,67 +8,39 @@ from torch import Tensor
 from . import Case, Exercise, register
 
 
-def stall_clock(previous: Tensor, progress: Tensor, on_goal: Tensor, dt: float, min_progress: float) -> Tensor:
-    """Seconds [B, N] each robot has been stalled: ``previous + dt`` when it is away from its
-    goal and gained less than ``min_progress`` (m) this step, else 0."""
-    stalled = ~on_goal & (progress < min_progress)
-    return torch.where(stalled, previous + dt, torch.zeros_like(previous))
-
-
-def deadlock(stalled_s: Tensor, on_goal: Tensor, window_s: float) -> Tensor:
-    """The deadlock term before its weight, [B, N]: -1 where a robot away from its goal has
-    been stalled for ``window_s`` seconds or more, 0 elsewhere."""
-    return -(~on_goal & (stalled_s >= window_s)).float()
-
-
-def net_deadlock(dist_window: Tensor, on_goal: Tensor, min_net: float) -> Tensor:
-    """The windowed deadlock term before its weight, [B, N]: -1 where a robot away from its
-    goal is less than ``min_net`` metres closer to it than at the start of the window, 0
-    elsewhere. ``dist_window`` [B, N, W + 1] holds the distances to the goal (m), oldest first."""
-    net = dist_window[..., 0] - dist_window[..., -1]
-    return -(~on_goal & (net < min_net)).float()
+def gae(rewards: Tensor, values: Tensor, next_values: Tensor, done: Tensor, gamma: float, lmbda: float) -> Tensor:
+    """Advantages [T] of one trajectory: ``A_t = delta_t + gamma * lmbda * (1 - done_t) * A_{t+1}``
+    with ``delta_t = r_t + gamma * (1 - done_t) * V(s_{t+1}) - V(s_t)``."""
+    not_done = 1.0 - done.float()
+    delta = rewards + gamma * not_done * next_values - values
+    adv = torch.zeros_like(rewards)
+    running = torch.zeros(())
+    for t in reversed(range(rewards.shape[0])):
+        running = delta[t] + gamma * lmbda * not_done[t] * running
+        adv[t] = running
+    return adv
 
 
 _T = torch.tensor
 register(
     Exercise(
-        "stall_clock",
-        stall_clock,
+        "gae",
+        gae,
         (
-            Case((_T([[0.0, 0.0]]), _T([[0.0, 0.05]]), _T([[False, False]]), 0.1, 0.002), "one stalls, one drives"),
-            Case((_T([[0.5, 0.5]]), _T([[0.0, 0.0]]), _T([[True, False]]), 0.1, 0.002), "on the goal resets"),
-            Case((_T([[0.3], [0.2]]), _T([[-0.01], [0.001]]), _T([[False], [False]]), 0.1, 0.002), "backing off"),
-        ),
-        hint="a robot is stalled when it is NOT on its goal AND its progress is below min_progress",
-    )
-)
-register(
-    Exercise(
-        "deadlock",
-        deadlock,
-        (
-            Case((_T([[0.0, 3.5]]), _T([[False, False]]), 3.0), "one over the window"),
-            Case((_T([[3.0, 9.0]]), _T([[False, True]]), 3.0), "exactly the window; on the goal"),
-            Case((_T([[1.0], [4.0]]), _T([[False], [False]]), 2.0), "two environments"),
-        ),
-        hint="return a float tensor of 0 and -1 shaped like stalled_s; >= counts the window itself",
-    )
-)
-register(
-    Exercise(
-        "net_deadlock",
-        net_deadlock,
-        (
+            Case((_T([1.0, 1.0]), _T([0.0, 0.0]), _T([0.0, 0.0]), _T([0, 0]), 1.0, 1.0), "no critic, no discount"),
+            Case((_T([0.0, 0.0, 1.0]), _T([0.5, 0.5, 0.5]), _T([0.5, 0.5, 0.0]), _T([0, 0, 1]), 0.9, 0.95), "ends"),
             Case(
-                (_T([[[1.0, 0.9, 1.0, 0.9, 1.0], [1.0, 0.95, 0.9, 0.85, 0.8]]]), _T([[False, False]]), 0.06),
-                "one rocks, one drives",
+                (
+                    _T([1.0, 0.0, 1.0, 0.0]),
+                    _T([0.2, 0.1, 0.3, 0.0]),
+                    _T([0.1, 0.3, 0.0, 0.4]),
+                    _T([0, 0, 1, 0]),
+                    0.99,
+                    0.9,
+                ),
+                "a reset midway",
             ),
-            Case(
-                (_T([[[0.05, 0.05, 0.05, 0.05, 0.05], [0.5, 0.6, 0.7, 0.8, 0.9]]]), _T([[True, False]]), 0.06),
-                "on the goal; backing away",
-            ),
-            Case((_T([[[0.5, 0.52, 0.5]], [[0.5, 0.45, 0.4]]]), _T([[False], [False]]), 0.06), "two environments"),
         ),
-        hint="net progress is how much closer the robot is now than at the oldest entry, however it moved in between",
+        hint="work backwards from the last step; a done step must not look past itself",
     )
 )

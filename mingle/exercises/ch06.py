@@ -1,34 +1,74 @@
-"""Chapter 6 exercise: a promotion rule that a lucky batch cannot fool."""
+"""Chapter 6 exercises: deadlock terms, from the stall clock up to net progress over a window."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import torch
+from torch import Tensor
 
-from ..curriculum import Curriculum, Stage
 from . import Case, Exercise, register
 
 
-def steady_promotion(success: Sequence[float], frames_in_stage: int, curriculum: Curriculum) -> bool:
-    """Promote when each of the last ``curriculum.window`` success rates (not just their
-    mean) reaches ``curriculum.threshold`` and the stage has had ``curriculum.min_frames``."""
-    w = curriculum.window
-    if len(success) < w or frames_in_stage < curriculum.min_frames:
-        return False
-    return min(success[-w:]) >= curriculum.threshold
+def stall_clock(previous: Tensor, progress: Tensor, on_goal: Tensor, dt: float, min_progress: float) -> Tensor:
+    """Seconds [B, N] each robot has been stalled: ``previous + dt`` when it is away from its
+    goal and gained less than ``min_progress`` (m) this step, else 0."""
+    stalled = ~on_goal & (progress < min_progress)
+    return torch.where(stalled, previous + dt, torch.zeros_like(previous))
 
 
-_C = Curriculum("exercise", (Stage("a"), Stage("b")), threshold=0.7, window=3, min_frames=120_000)
+def deadlock(stalled_s: Tensor, on_goal: Tensor, window_s: float) -> Tensor:
+    """The deadlock term before its weight, [B, N]: -1 where a robot away from its goal has
+    been stalled for ``window_s`` seconds or more, 0 elsewhere."""
+    return -(~on_goal & (stalled_s >= window_s)).float()
+
+
+def net_deadlock(dist_window: Tensor, on_goal: Tensor, min_net: float) -> Tensor:
+    """The windowed deadlock term before its weight, [B, N]: -1 where a robot away from its
+    goal is less than ``min_net`` metres closer to it than at the start of the window, 0
+    elsewhere. ``dist_window`` [B, N, W + 1] holds the distances to the goal (m), oldest first."""
+    net = dist_window[..., 0] - dist_window[..., -1]
+    return -(~on_goal & (net < min_net)).float()
+
+
+_T = torch.tensor
 register(
     Exercise(
-        "steady_promotion",
-        steady_promotion,
+        "stall_clock",
+        stall_clock,
         (
-            Case(([0.8, 0.9, 0.75], 180_000, _C), "steady success"),
-            Case(([0.8, 0.9], 180_000, _C), "fewer iterations than the window"),
-            Case(([0.1, 1.0, 1.0, 0.65], 240_000, _C), "mean 0.88 but one below the threshold"),
-            Case(([0.9, 0.9, 0.9], 60_000, _C), "dwell not served"),
-            Case(([0.0, 0.2, 0.7, 0.7, 0.7], 300_000, _C), "only the last window counts; 0.7 is enough"),
+            Case((_T([[0.0, 0.0]]), _T([[0.0, 0.05]]), _T([[False, False]]), 0.1, 0.002), "one stalls, one drives"),
+            Case((_T([[0.5, 0.5]]), _T([[0.0, 0.0]]), _T([[True, False]]), 0.1, 0.002), "on the goal resets"),
+            Case((_T([[0.3], [0.2]]), _T([[-0.01], [0.001]]), _T([[False], [False]]), 0.1, 0.002), "backing off"),
         ),
-        hint="look only at success[-window:], and check frames_in_stage against min_frames first",
+        hint="a robot is stalled when it is NOT on its goal AND its progress is below min_progress",
+    )
+)
+register(
+    Exercise(
+        "deadlock",
+        deadlock,
+        (
+            Case((_T([[0.0, 3.5]]), _T([[False, False]]), 3.0), "one over the window"),
+            Case((_T([[3.0, 9.0]]), _T([[False, True]]), 3.0), "exactly the window; on the goal"),
+            Case((_T([[1.0], [4.0]]), _T([[False], [False]]), 2.0), "two environments"),
+        ),
+        hint="return a float tensor of 0 and -1 shaped like stalled_s; >= counts the window itself",
+    )
+)
+register(
+    Exercise(
+        "net_deadlock",
+        net_deadlock,
+        (
+            Case(
+                (_T([[[1.0, 0.9, 1.0, 0.9, 1.0], [1.0, 0.95, 0.9, 0.85, 0.8]]]), _T([[False, False]]), 0.06),
+                "one rocks, one drives",
+            ),
+            Case(
+                (_T([[[0.05, 0.05, 0.05, 0.05, 0.05], [0.5, 0.6, 0.7, 0.8, 0.9]]]), _T([[True, False]]), 0.06),
+                "on the goal; backing away",
+            ),
+            Case((_T([[[0.5, 0.52, 0.5]], [[0.5, 0.45, 0.4]]]), _T([[False], [False]]), 0.06), "two environments"),
+        ),
+        hint="net progress is how much closer the robot is now than at the oldest entry, however it moved in between",
     )
 )

@@ -1,34 +1,34 @@
-"""Chapter 7 exercise: a t-interval for a mean, with the critical value given."""
+"""Chapter 7 exercise: a promotion rule that a lucky batch cannot fool."""
 
 from __future__ import annotations
 
-import math
+from collections.abc import Sequence
 
-import torch
-from torch import Tensor
-
+from ..curriculum import Curriculum, Stage
 from . import Case, Exercise, register
 
 
-def t_interval(values: Tensor, critical: float) -> Tensor:
-    """``[low, high]`` = mean -+ ``critical`` * s / sqrt(n) for ``values`` [n], where ``s`` is
-    the sample standard deviation (n - 1 in the denominator)."""
-    half = critical * values.std(correction=1) / math.sqrt(values.numel())
-    mean = values.mean()
-    return torch.stack((mean - half, mean + half))
+def steady_promotion(success: Sequence[float], frames_in_stage: int, curriculum: Curriculum) -> bool:
+    """Promote when each of the last ``curriculum.window`` success rates (not just their
+    mean) reaches ``curriculum.threshold`` and the stage has had ``curriculum.min_frames``."""
+    w = curriculum.window
+    if len(success) < w or frames_in_stage < curriculum.min_frames:
+        return False
+    return min(success[-w:]) >= curriculum.threshold
 
 
-_T = torch.tensor
+_C = Curriculum("exercise", (Stage("a"), Stage("b")), threshold=0.7, window=3, min_frames=120_000)
 register(
     Exercise(
-        "t_interval",
-        t_interval,
+        "steady_promotion",
+        steady_promotion,
         (
-            Case((_T([1.0, 2.0, 3.0, 4.0, 5.0]), 2.776), "five values, t* for 4 degrees of freedom"),
-            Case((_T([0.62, 0.71, 0.55]), 4.303), "three seed means: n - 1 matters"),
-            Case((_T([1.0, 1.0, 0.0, 1.0, 0.0, 1.0, 1.0, 1.0]), 2.365), "successes of 8 episodes (0 or 1)"),
-            Case((_T([12.5, 12.5, 12.5, 12.5]), 3.182), "no spread, no width"),
+            Case(([0.8, 0.9, 0.75], 180_000, _C), "steady success"),
+            Case(([0.8, 0.9], 180_000, _C), "fewer iterations than the window"),
+            Case(([0.1, 1.0, 1.0, 0.65], 240_000, _C), "mean 0.88 but one below the threshold"),
+            Case(([0.9, 0.9, 0.9], 60_000, _C), "dwell not served"),
+            Case(([0.0, 0.2, 0.7, 0.7, 0.7], 300_000, _C), "only the last window counts; 0.7 is enough"),
         ),
-        hint="s = values.std(correction=1) (divide by n - 1), then scale by critical / sqrt(n)",
+        hint="look only at success[-window:], and check frames_in_stage against min_frames first",
     )
 )

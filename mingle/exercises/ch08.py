@@ -1,6 +1,8 @@
-"""Chapter 8 exercise: the safety filter's speed cap from the free distance ahead."""
+"""Chapter 8 exercise: a t-interval for a mean, with the critical value given."""
 
 from __future__ import annotations
+
+import math
 
 import torch
 from torch import Tensor
@@ -8,24 +10,25 @@ from torch import Tensor
 from . import Case, Exercise, register
 
 
-def speed_cap(free: Tensor, margin: float, gain: float, v_max: float) -> Tensor:
-    """The highest forward speed (m/s) the filter allows: ``min(v_max, gain * max(free - margin, 0))``
-    for free distances ``free`` (m) ahead of the body, ``margin`` (m) and ``gain`` (1/s)."""
-    return (gain * (free - margin).clamp_min(0.0)).clamp_max(v_max)
+def t_interval(values: Tensor, critical: float) -> Tensor:
+    """``[low, high]`` = mean -+ ``critical`` * s / sqrt(n) for ``values`` [n], where ``s`` is
+    the sample standard deviation (n - 1 in the denominator)."""
+    half = critical * values.std(correction=1) / math.sqrt(values.numel())
+    mean = values.mean()
+    return torch.stack((mean - half, mean + half))
 
 
 _T = torch.tensor
 register(
     Exercise(
-        "speed_cap",
-        speed_cap,
+        "t_interval",
+        t_interval,
         (
-            Case((_T([2.0, 1.0]), 0.1, 2.0, 0.22), "far from everything: the top speed"),
-            Case((_T([0.15, 0.2, 0.1]), 0.1, 2.0, 0.22), "close: linear in the distance beyond the margin"),
-            Case((_T([0.05, 0.0]), 0.1, 2.0, 0.22), "inside the margin: stop, never reverse"),
-            Case((_T([0.3, 0.5]), 0.05, 0.5, 0.26), "another margin, gain and robot"),
+            Case((_T([1.0, 2.0, 3.0, 4.0, 5.0]), 2.776), "five values, t* for 4 degrees of freedom"),
+            Case((_T([0.62, 0.71, 0.55]), 4.303), "three seed means: n - 1 matters"),
+            Case((_T([1.0, 1.0, 0.0, 1.0, 0.0, 1.0, 1.0, 1.0]), 2.365), "successes of 8 episodes (0 or 1)"),
+            Case((_T([12.5, 12.5, 12.5, 12.5]), 3.182), "no spread, no width"),
         ),
-        hint="subtract the margin, clamp at 0 (inside the margin the cap is 0, not negative), multiply by "
-        "the gain, and never exceed v_max",
+        hint="s = values.std(correction=1) (divide by n - 1), then scale by critical / sqrt(n)",
     )
 )

@@ -1,8 +1,6 @@
-"""Chapter 9 exercise: a shaping term of your own, written on the world's tensors."""
+"""Chapter 9 exercise: the safety filter's speed cap from the free distance ahead."""
 
 from __future__ import annotations
-
-import math
 
 import torch
 from torch import Tensor
@@ -10,49 +8,24 @@ from torch import Tensor
 from . import Case, Exercise, register
 
 
-def facing_goal(pos: Tensor, heading: Tensor, goal: Tensor, on_goal: Tensor) -> Tensor:
-    """``cos`` of the angle between each robot's heading and the direction to its goal, [B, N]:
-    1 facing the goal, -1 facing away; 0 for a robot on its goal (``pos``, ``goal`` [B, N, 2] m,
-    ``heading`` [B, N] rad, ``on_goal`` [B, N] bool)."""
-    d = goal - pos
-    bearing = torch.atan2(d[..., 1], d[..., 0])  # world frame
-    return torch.where(on_goal, torch.zeros_like(heading), torch.cos(bearing - heading))
+def speed_cap(free: Tensor, margin: float, gain: float, v_max: float) -> Tensor:
+    """The highest forward speed (m/s) the filter allows: ``min(v_max, gain * max(free - margin, 0))``
+    for free distances ``free`` (m) ahead of the body, ``margin`` (m) and ``gain`` (1/s)."""
+    return (gain * (free - margin).clamp_min(0.0)).clamp_max(v_max)
 
 
 _T = torch.tensor
 register(
     Exercise(
-        "facing_goal",
-        facing_goal,
+        "speed_cap",
+        speed_cap,
         (
-            Case(
-                (
-                    _T([[[0.0, 0.0], [1.0, 0.0]]]),
-                    _T([[0.0, 0.0]]),
-                    _T([[[1.0, 0.0], [0.0, 0.0]]]),
-                    _T([[False, False]]),
-                ),
-                "one faces its goal, one faces away",
-            ),
-            Case(
-                (_T([[[0.0, 0.0]]]), _T([[math.pi / 2]]), _T([[[1.0, 0.0]]]), _T([[False]])),
-                "facing +y, goal along +x",
-            ),
-            Case(
-                (_T([[[0.5, 0.5]]]), _T([[1.0]]), _T([[[0.55, 0.5]]]), _T([[True]])),
-                "on its goal",
-            ),
-            Case(
-                (
-                    _T([[[0.0, 0.0], [-1.0, 1.0]], [[2.0, -1.0], [0.0, 0.0]]]),
-                    _T([[math.pi / 4, -2.0], [3.0, 0.0]]),
-                    _T([[[1.0, 1.0], [0.0, 0.0]], [[1.0, -1.0], [0.0, 0.0]]]),
-                    _T([[False, False], [False, True]]),
-                ),
-                "two environments of two robots",
-            ),
+            Case((_T([2.0, 1.0]), 0.1, 2.0, 0.22), "far from everything: the top speed"),
+            Case((_T([0.15, 0.2, 0.1]), 0.1, 2.0, 0.22), "close: linear in the distance beyond the margin"),
+            Case((_T([0.05, 0.0]), 0.1, 2.0, 0.22), "inside the margin: stop, never reverse"),
+            Case((_T([0.3, 0.5]), 0.05, 0.5, 0.26), "another margin, gain and robot"),
         ),
-        hint="the goal's direction is atan2(dy, dx) of goal - pos; compare it with the heading, and "
-        "use torch.where to give robots on their goal 0",
+        hint="subtract the margin, clamp at 0 (inside the margin the cap is 0, not negative), multiply by "
+        "the gain, and never exceed v_max",
     )
 )

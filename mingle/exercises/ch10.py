@@ -1,4 +1,4 @@
-"""Chapter 10 exercise: a real LiDAR scan turned into the beams the policy was trained on."""
+"""Chapter 10 exercise: a shaping term of your own, written on the world's tensors."""
 
 from __future__ import annotations
 
@@ -10,58 +10,49 @@ from torch import Tensor
 from . import Case, Exercise, register
 
 
-def scan_to_rays(
-    ranges: Tensor,
-    angle_min: float,
-    angle_increment: float,
-    n_rays: int = 24,
-    range_min: float = 0.12,
-    range_max: float = 3.5,
-) -> Tensor:
-    """The ``n_rays`` ranges (m) the kit's LiDAR reads, from a full-circle scan ``ranges`` [M]
-    whose beam ``i`` points at ``angle_min + i * angle_increment`` (rad, counter-clockwise).
-
-    Beam ``k`` of the kit points at ``2 pi k / n_rays`` (0 straight ahead); the scan's beam
-    nearest that angle is used. Readings that mean "no return" (``inf``, ``nan``, or ``0`` as
-    the LDS-01 driver reports it) read ``range_max``; ``-inf`` ("too close") reads
-    ``range_min``; everything is clipped to ``[range_min, range_max]``.
-    """
-    ranges = torch.as_tensor(ranges, dtype=torch.float32)
-    m = ranges.shape[-1]
-    wanted = torch.arange(n_rays, dtype=torch.float64) * (2 * math.pi / n_rays)
-    index = torch.round((wanted - angle_min) / angle_increment).long() % m
-    r = ranges[..., index]
-    no_return = torch.isnan(r) | (r == 0) | (r == math.inf)
-    r = torch.where(no_return, torch.full_like(r, range_max), r)
-    r = torch.where(r == -math.inf, torch.full_like(r, range_min), r)
-    return r.clamp(range_min, range_max)
+def facing_goal(pos: Tensor, heading: Tensor, goal: Tensor, on_goal: Tensor) -> Tensor:
+    """``cos`` of the angle between each robot's heading and the direction to its goal, [B, N]:
+    1 facing the goal, -1 facing away; 0 for a robot on its goal (``pos``, ``goal`` [B, N, 2] m,
+    ``heading`` [B, N] rad, ``on_goal`` [B, N] bool)."""
+    d = goal - pos
+    bearing = torch.atan2(d[..., 1], d[..., 0])  # world frame
+    return torch.where(on_goal, torch.zeros_like(heading), torch.cos(bearing - heading))
 
 
-def _scan(m: int, seed: int, gaps: dict[int, float]) -> Tensor:
-    """A full-circle scan of ``m`` beams with some special readings at given indices."""
-    g = torch.Generator().manual_seed(seed)
-    r = 0.2 + 3.0 * torch.rand(m, generator=g)
-    for i, value in gaps.items():
-        r[i] = value
-    return r
-
-
-_DEG = math.pi / 180
-_LDS = _scan(360, 0, {})
-_NOISY = _scan(360, 1, {15: math.inf, 30: math.nan, 45: 0.0, 60: -math.inf, 75: 5.0, 90: 0.05})
-_WIDE = _scan(720, 2, {360: math.inf})  # beam 360 is straight ahead when angle_min = -pi
-
+_T = torch.tensor
 register(
     Exercise(
-        "scan_to_rays",
-        scan_to_rays,
+        "facing_goal",
+        facing_goal,
         (
-            Case((_LDS, 0.0, _DEG), "an LDS-01 scan: 360 beams from 0 rad"),
-            Case((_NOISY, 0.0, _DEG), "inf, nan, 0, -inf and out-of-range readings"),
-            Case((_WIDE, -math.pi, 0.5 * _DEG), "720 beams starting behind the robot"),
-            Case((_LDS, 0.0, _DEG, 8, 0.12, 3.5), "8 rays"),
+            Case(
+                (
+                    _T([[[0.0, 0.0], [1.0, 0.0]]]),
+                    _T([[0.0, 0.0]]),
+                    _T([[[1.0, 0.0], [0.0, 0.0]]]),
+                    _T([[False, False]]),
+                ),
+                "one faces its goal, one faces away",
+            ),
+            Case(
+                (_T([[[0.0, 0.0]]]), _T([[math.pi / 2]]), _T([[[1.0, 0.0]]]), _T([[False]])),
+                "facing +y, goal along +x",
+            ),
+            Case(
+                (_T([[[0.5, 0.5]]]), _T([[1.0]]), _T([[[0.55, 0.5]]]), _T([[True]])),
+                "on its goal",
+            ),
+            Case(
+                (
+                    _T([[[0.0, 0.0], [-1.0, 1.0]], [[2.0, -1.0], [0.0, 0.0]]]),
+                    _T([[math.pi / 4, -2.0], [3.0, 0.0]]),
+                    _T([[[1.0, 1.0], [0.0, 0.0]], [[1.0, -1.0], [0.0, 0.0]]]),
+                    _T([[False, False], [False, True]]),
+                ),
+                "two environments of two robots",
+            ),
         ),
-        hint="beam k of the kit is at 2 pi k / n_rays; its index in the scan is "
-        "round((angle - angle_min) / angle_increment) modulo the number of beams",
+        hint="the goal's direction is atan2(dy, dx) of goal - pos; compare it with the heading, and "
+        "use torch.where to give robots on their goal 0",
     )
 )

@@ -114,7 +114,7 @@ def load_policy(path_or_name: str | Path, env: EnvBase | None = None, device: st
     >>> load_policy("doors-4", env=env)(env.reset())["agents", "action"].shape
     torch.Size([2, 4, 2])
 
-    Defined in chapter 4 (CTDE).
+    Defined in chapter 5 (CTDE).
     """
     from .config import make_training_env
 

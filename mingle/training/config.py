@@ -38,7 +38,7 @@ def config(overrides: Sequence[str] = ()) -> DictConfig:
     >>> cfg.algo.critic, cfg.train.frames, cfg.env.layout
     ('local', 300000, 'doors')
 
-    Defined in chapter 4 (CTDE).
+    Defined in chapter 5 (CTDE).
     """
     if isinstance(overrides, str):
         raise ValueError("overrides must be a list of strings such as ['algo=ippo'], not one string")

@@ -51,7 +51,7 @@ def evaluate(
     >>> out["episodes"], sorted(out)[:3]
     (10.0, ['arrival_rate', 'blocked_agents', 'collision_free_rate'])
 
-    Defined in chapter 7 (judging a team).
+    Defined in chapter 8 (judging a team).
     """
     scenario = scenario_of(env)
     episodes = rollout_episodes(policy, env, n_episodes, seed, max_steps, deterministic)

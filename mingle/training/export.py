@@ -102,7 +102,7 @@ def export_policy(policy, path: str | Path, n_agents: int | None = None, onnx: b
     >>> actor(env.reset()["agents", "observation"]).shape  # (v m/s, w rad/s) per robot
     torch.Size([1, 4, 2])
 
-    Defined in chapter 10 (beyond the simulator).
+    Defined in chapter 11 (beyond the simulator).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -333,7 +333,7 @@ def train(cfg: DictConfig, promotion_rule: PromotionRule | None = None, callback
     >>> [row["frames"] for row in result.history]
     [80, 160]
 
-    Defined in chapter 4 (CTDE).
+    Defined in chapter 5 (CTDE).
     """
     return Trainer(cfg, callbacks=callbacks, promotion_rule=promotion_rule).fit()
 

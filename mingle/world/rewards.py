@@ -49,7 +49,7 @@ is optimal too: ``time`` asks for speed, ``overshoot`` for a gentle arrival,
 ``coordination`` for the team to finish together (every robot pays for each teammate still
 travelling, so no robot gains when another fails). Shaping that is not potential-based can
 be farmed: paying only for approach, ``max(0, d_prev - d)``, pays a robot to drive back and
-forth, as chapter 5 shows; ``deadlock`` measures net progress over a window so that rocking
+forth, as chapter 6 shows; ``deadlock`` measures net progress over a window so that rocking
 back and forth does not reset it.
 
 A user-written term is any function of the view returning [B, N], passed by name

@@ -1,4 +1,4 @@
-"""Chapters 9 and 10: references pass, typical mistakes fail, and the references agree with the world."""
+"""Chapters 10 and 11: references pass, typical mistakes fail, and the references agree with the world."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Chapters 5 and 6: references pass, typical mistakes fail, and the references agree with the kit."""
+"""Chapters 6 and 7: references pass, typical mistakes fail, and the references agree with the kit."""
 
 import pytest
 import torch
@@ -86,7 +86,7 @@ def test_the_exercise_term_plugs_into_the_world_and_matches_the_built_in():
 
 
 def _rocking(reward_terms, steps=100):
-    """Chapter 5's rocking robot, 1 m from its goal: drives to 0.3 m short, then 0.2 m/s
+    """Chapter 6's rocking robot, 1 m from its goal: drives to 0.3 m short, then 0.2 m/s
     forward and back, reversing every 5 steps. Returns (time the rocking began, infos per step)."""
     env, sc = make_world(layout="open", n_agents=1, reward={"deadlock": 1.0}, reward_terms=reward_terms)
     sc.place(pos=[[-1.0, 0.0]], heading=[0.0], goal=[[0.0, 0.0]])

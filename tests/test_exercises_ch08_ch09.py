@@ -1,4 +1,4 @@
-"""Chapters 7 and 8: references pass, typical mistakes fail, and the references agree with the kit."""
+"""Chapters 8 and 9: references pass, typical mistakes fail, and the references agree with the kit."""
 
 import math
 
@@ -80,7 +80,7 @@ def test_the_exercise_cap_is_the_filters():
 
 
 def test_registering_a_layout_first_keeps_the_shipped_ones(monkeypatch):
-    """Chapter 8 registers `pillars` before anything has listed the layouts."""
+    """Chapter 9 registers `pillars` before anything has listed the layouts."""
     from mingle.world import layouts
 
     monkeypatch.setattr(layouts, "_REGISTRY", {})  # as in a fresh interpreter
