@@ -228,10 +228,14 @@ def _greedy(sc) -> torch.Tensor:
         ({"gamma": 0.0}, "gamma must be a number in (0, 1]"),
         ({"gamma": 1.5}, "gamma must be a number in (0, 1]"),
         ({"deadlock_s": -1.0}, "deadlock_s must be a positive finite number"),
-        ({"deadlock_s": float("nan")}, "deadlock_s must be a positive finite number"),
-        ({"goal_radius": float("nan")}, "goal_radius must be a positive finite number"),
+        ({"deadlock_s": float("nan")}, "deadlock_s must be a finite number, got nan"),
+        ({"goal_radius": float("nan")}, "goal_radius must be a finite number, got nan"),
         ({"max_steps": 0}, "max_steps must be None or an integer >= 1"),
-        ({"team_reward": "yes"}, "team_reward must be True or False"),
+        ({"team_reward": "yes"}, "team_reward must be True or False, got 'yes' (str)"),
+        ({"lidar_noise_std": "abc"}, "lidar_noise_std must be a finite number, got 'abc' (str)"),
+        ({"n_rays": 2.5}, "n_rays must be an integer, got 2.5 (float)"),
+        ({"door_open_fraction": "half"}, "door_open_fraction must be a finite number or None, got 'half'"),
+        ({"max_steps": True}, "max_steps must be an integer or None, got True (bool)"),
     ],
 )
 def test_bad_signal_options_are_named(options, message):

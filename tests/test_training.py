@@ -240,6 +240,8 @@ def test_config_composes_groups_and_overrides():
         ("device=gpu0", "device must be a torch device"),
         ("train.critic_loss=huber", "train.critic_loss must be"),
         ("train.lr_final=-0.1", r"train.lr_final must be in \[0.0, 1.0\]"),
+        ("algo=dqn", "Could not find 'algo/dqn' Available options in 'algo': ippo mappo"),
+        ("env.nope=1", r"Could not override 'env.nope'. To append to your config use \+env.nope=1"),
     ],
 )
 def test_bad_configuration_is_named(override, message):
@@ -331,3 +333,13 @@ def test_same_seed_one_thread_gives_an_identical_progress_csv(tmp_path):
         for x in runs
     )
     assert a == b and len(a) >= 2
+
+
+def test_the_command_line_names_the_choices_of_an_unknown_group_option(capsys):
+    from mingle.__main__ import main
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(["train", "algo=dqn"])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert "Available options in 'algo': ippo mappo" in err and "Traceback" not in err

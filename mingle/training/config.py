@@ -7,6 +7,7 @@ from collections.abc import Sequence
 import torch
 from hydra import compose, initialize_config_module
 from hydra.core.global_hydra import GlobalHydra
+from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 from torchrl.envs import EnvBase, RewardSum, StepCounter, TransformedEnv
 from torchrl.envs.libs.vmas import VmasEnv
@@ -45,7 +46,12 @@ def config(overrides: Sequence[str] = ()) -> DictConfig:
     if GlobalHydra.instance().is_initialized():
         GlobalHydra.instance().clear()
     with initialize_config_module(config_module="mingle.configs", version_base="1.3"):
-        cfg = compose(config_name="config", overrides=list(overrides))
+        try:
+            cfg = compose(config_name="config", overrides=list(overrides))
+        except HydraException as err:  # e.g. algo=dqn: say what exists, without Hydra's search path
+            lines = str(err).split("\nConfig search path:")[0].splitlines()
+            message = " ".join(line.strip() for line in lines if line.strip())
+            raise ValueError(f"{message} (overrides: {list(overrides)})") from None
     check_config(cfg)
     return cfg
 

@@ -34,6 +34,17 @@ DEFAULT_REWARD_WEIGHTS: dict[str, float] = {
 }
 
 
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+_SCALAR_CHECKS = {  # annotation -> (test, what it allows)
+    "bool": (lambda x: isinstance(x, bool), "True or False"),
+    "int": (lambda x: isinstance(x, int) and not isinstance(x, bool), "an integer"),
+    "float": (_is_number, "a finite number"),
+}
+
+
 @dataclass(frozen=True)
 class WorldConfig:
     """Options of the Mingle world (metres, seconds, radians unless stated).
@@ -144,6 +155,7 @@ class WorldConfig:
         return cls(**kwargs)
 
     def __post_init__(self) -> None:
+        self._check_types()
         positive = (
             "dt",
             "safety_margin",
@@ -161,9 +173,6 @@ class WorldConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-        for name in ("team_reward", "terminate_on_success", "time_in_state", "time_in_obs"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         if isinstance(self.gamma, bool) or not isinstance(self.gamma, (int, float)) or not 0 < self.gamma <= 1:
             raise ValueError(f"gamma must be a number in (0, 1], got {self.gamma!r}")
         if self.max_steps is not None and (
@@ -198,6 +207,19 @@ class WorldConfig:
         robot_spec(self.robot)  # raises for an unknown robot
         self.lidar  # noqa: B018  (validates the LiDAR options)
         load_layout(self.layout)
+
+    def _check_types(self) -> None:
+        """Each plain ``bool``, ``int`` and ``float`` option (``| None`` too) has that type:
+        a finite number for a float, a whole number for an int, True or False for a bool."""
+        for f in fields(self):
+            kind, optional = f.type.removesuffix(" | None"), f.type.endswith(" | None")
+            value = getattr(self, f.name)
+            if (optional and value is None) or kind not in _SCALAR_CHECKS:
+                continue
+            ok, allowed = _SCALAR_CHECKS[kind]
+            if not ok(value):
+                allowed += " or None" if optional else ""
+                raise ValueError(f"{f.name} must be {allowed}, got {value!r} ({type(value).__name__})")
 
     @property
     def spec(self) -> RobotSpec:
