@@ -6,13 +6,14 @@
 # and a few more:
 #   make book-fresh    the book with every chapter run again (CI, releases)
 #   make browser-test  the rendered book in headless Chromium (see tools/browser_test.py)
+#   make colab-check   chapters 0-5 with the newest torch pip installs here (tools/colab_check.sh)
 PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 BIN    := $(VENV)/bin
 JB_FLAGS := -W -n --keep-going
 
-.PHONY: book book-fresh test lint unit nbval students book-check browser-test notebooks demo bench clean
+.PHONY: book book-fresh test lint unit nbval students book-check browser-test colab-check notebooks demo bench clean
 
 $(VENV)/.installed: pyproject.toml requirements-ci.txt
 	$(PYTHON) -m venv $(VENV)
@@ -73,6 +74,11 @@ browser-test: $(VENV)/.installed
 		--path-output _build/browser $(JB_FLAGS)
 	$(PY) tools/browser_test.py _build/browser/_build/html --screenshots _build/screenshots \
 		$(if $(filter off,$(BROWSER_EXECUTE)),,--expect-figures)
+
+# The Colab path against the newest torch this machine installs (several GB; a release check,
+# not CI): tools/colab_check.sh. COLAB_TORCH=torch==X.Y.Z picks a release.
+colab-check:
+	COLAB_TORCH="$(COLAB_TORCH)" tools/colab_check.sh
 
 test: lint unit nbval students book-check
 

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# The Colab path against a newer torch than the tested 2.13.0 (a release check, not CI).
+#
+# A fresh venv gets the newest torch this machine can install (COLAB_TORCH, default "torch":
+# pip's newest within any local cap; a CUDA build of several GB), then exactly what the
+# chapters' Colab cell installs, with the kit from this checkout instead of the git URL. It
+# checks that torchrl's and tensordict's compiled extensions load against that torch, then runs
+# chapters 0 to 5 (up to CTDE, the pipeline chapter included) in fast mode under nbval.
+# The last lines printed are the versions and the outcome, for the README's table.
+#
+#   make colab-check                              # newest torch pip will give here
+#   make colab-check COLAB_TORCH=torch==2.15.0    # a named release
+set -euo pipefail
+VENV=${COLAB_VENV:-_build/colab-venv}
+TORCH=${COLAB_TORCH:-torch}
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+cd "$ROOT"
+rm -rf "$VENV"
+python3 -m venv "$VENV"
+"$VENV/bin/python" -m pip install -q --upgrade pip
+"$VENV/bin/python" -m pip install -q "$TORCH"
+# the chapters' Colab cell (Colab's torch is kept), the kit from this checkout:
+"$VENV/bin/python" -m pip install -q "mingle @ file://$ROOT" torchrl==0.14.1 tensordict==0.14.3 vmas==1.5.2
+# what Colab has preinstalled and the chapters use, plus the test runner
+"$VENV/bin/python" -m pip install -q ipykernel ipywidgets nbval pytest
+"$VENV/bin/python" - <<'PY'
+import importlib, torch, torchrl, tensordict, vmas
+print(f"torch {torch.__version__} (CUDA build: {torch.version.cuda}), torchrl {torchrl.__version__}, "
+      f"tensordict {tensordict.__version__}, vmas {vmas.__version__}")
+for ext in ("torchrl._torchrl", "tensordict._C"):
+    try:
+        importlib.import_module(ext)
+        print(f"{ext}: loads")
+    except Exception as err:  # report rather than stop: the chapters show whether it matters
+        print(f"{ext}: FAILS to load: {type(err).__name__}: {err}")
+PY
+chapters=$(ls notebooks/0[0-5]_*.ipynb)
+status=0
+MINGLE_FAST=1 MINGLE_STATIC=1 MINGLE_STRICT_CHECKS=1 "$VENV/bin/python" -m pytest -p no:cacheprovider -q \
+    --nbval-lax $chapters || status=$?
+"$VENV/bin/python" -c "import torch; print('colab-check: torch', torch.__version__, end=' ')"
+if [ "$status" = 0 ]; then echo "chapters 0-5 pass"; else echo "chapters 0-5 FAIL (pytest exit $status)"; fi
+exit "$status"
