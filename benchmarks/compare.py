@@ -37,16 +37,14 @@ import torch
 from omegaconf import OmegaConf
 
 import mingle
+from mingle.training.comparison import METRICS, comparison_summary, plot_comparison
 from mingle.training.sweeps import read_run
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "mingle" / "results"  # read by mingle.benchmark_results
 PLOTS = ROOT / "benchmarks" / "results"
-METRICS = ("success_rate", "collision_free_rate")  # episode-level 0/1 outcomes: Wilson applies
 ACTIONS = {"sampled": False, "mode": True}  # name -> evaluate(deterministic=...)
 CONFIDENCE, POWER, ALPHA = 0.95, 0.8, 0.05
-COLOURS = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#000000")  # Okabe-Ito
-MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 
 
 def run_dir(runs: str | Path, name: str, arm: str, seed: int) -> Path:
@@ -183,63 +181,6 @@ def compare_arms(
     return out
 
 
-def plot_comparison(results: dict, path: str | Path, runs: dict[str, list[Path]] | None = None) -> Path:
-    """Per metric a panel of per-seed points (small, hollow) and the mean with its t-interval
-    over seeds (large, filled), per arm and way of acting; with ``runs`` (arm -> run folders)
-    also the success rate of the training batches against frames, one line per run."""
-    from matplotlib.figure import Figure
-
-    arms = list(results["arms"])
-    panels = len(METRICS) + (runs is not None)
-    fig = Figure(figsize=(4.2 * panels, 3.8), dpi=110)
-    for p, metric in enumerate(METRICS):
-        ax = fig.add_subplot(1, panels, p + 1)
-        ticks, labels = [], []
-        for i, arm in enumerate(arms):
-            colour, marker = COLOURS[i % len(COLOURS)], MARKERS[i % len(MARKERS)]
-            data = results["arms"][arm]
-            for j, actions in enumerate(ACTIONS):
-                x = i + (j - 0.5) * 0.4
-                values = [r["evaluation"][actions][metric] for r in data["seeds"]]
-                jitter = [x + 0.06 * (k - (len(values) - 1) / 2) / max(1, len(values)) for k in range(len(values))]
-                ax.scatter(jitter, values, s=18, marker=marker, facecolors="none", edgecolors=colour, alpha=0.8)
-                row = data["summary"][actions][metric]
-                err = None
-                if row["t_interval"] is not None:
-                    err = [[row["mean"] - row["t_interval"][0]], [row["t_interval"][1] - row["mean"]]]
-                ax.errorbar([x + 0.12], [row["mean"]], yerr=err, fmt=marker, color=colour, ms=8, capsize=4, mec="k")
-                ticks.append(x + 0.06)
-                labels.append(f"{arm}\n{actions}")
-        ax.set_xticks(ticks, labels, fontsize=8)
-        ax.set_xlim(-0.6, len(arms) - 0.4)
-        ax.set_ylim(-0.05, 1.05)  # every metric is a rate
-        ax.set_title(f"{metric.replace('_', ' ')}: seeds and mean, {CONFIDENCE:.0%} t-interval", fontsize=9)
-        ax.grid(alpha=0.3, axis="y")
-    if runs is not None:
-        ax = fig.add_subplot(1, panels, panels)
-        for i, arm in enumerate(arms):
-            for k, folder in enumerate(runs.get(arm, [])):
-                frames, success = read_run(folder).series("success_rate")
-                style = ("-", "--", ":", "-.")[i % 4]
-                ax.plot(frames, success, style, color=COLOURS[i % len(COLOURS)], lw=1, label=arm if k == 0 else None)
-        ax.set_xlabel("frames")
-        ax.set_ylim(-0.05, 1.05)
-        ax.set_title("success rate of the training batches (sampled)", fontsize=9)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    n_seeds = max(len(results["arms"][a]["seeds"]) for a in arms)
-    fig.suptitle(
-        f"{', '.join(arms)}: {results['frames_per_run']:,} frames per run, up to {n_seeds} seeds, "
-        f"{results['episodes']} evaluation episodes each",
-        fontsize=10,
-    )
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    return path
-
-
 def git_commit() -> str:
     """``git rev-parse HEAD`` of the kit, with ``-dirty`` when tracked files differ from it."""
     try:
@@ -360,7 +301,9 @@ def run_comparison(
             )
             folder = run_dir(runs, name, arm, s)
             if (folder / "curriculum.csv").is_file():  # when each stage began, in frames
-                records[-1]["stages"] = [{"name": t["name"], "frames": t["frames"]} for t in read_run(folder).transitions]
+                records[-1]["stages"] = [
+                    {"name": t["name"], "frames": t["frames"]} for t in read_run(folder).transitions
+                ]
             rates = ", ".join(f"{a} {evaluation[a]['success_rate']:.3f}" for a in ACTIONS)
             print(f"{arm} seed {s}: success {rates} on {episodes} episodes", flush=True)
         results["arms"][arm] = {
@@ -378,28 +321,16 @@ def run_comparison(
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(results, indent=1) + "\n")
     logged = {arm: [f for f in fs if (f / "progress.csv").is_file()] for arm, fs in folders.items()}
-    plot = plot_comparison(
-        results, Path(plots_dir or PLOTS) / f"{name}.png", runs=logged if any(logged.values()) else None
-    )
+    plot = Path(plots_dir or PLOTS) / f"{name}.png"
+    plot_comparison(results, plot, runs=logged if any(logged.values()) else None)
     print_summary(results)
     print(f"wrote {out} and {plot}")
     return results
 
 
 def print_summary(results: dict) -> None:
-    """The per-arm table and the comparison's statements."""
-    print(f"\n{results['frames_per_run']:,} frames per run, {results['episodes']} evaluation episodes per seed")
-    for arm, data in results["arms"].items():
-        for actions in ACTIONS:
-            cells = []
-            for metric in METRICS:
-                row = data["summary"][actions][metric]
-                interval = "" if row["t_interval"] is None else " [{:.3f}, {:.3f}]".format(*row["t_interval"])
-                cells.append(f"{metric} {row['mean']:.3f}{interval}")
-            print(f"  {arm:<10} {actions:<8} " + "   ".join(cells))
-    if results["comparison"]:
-        for actions in ACTIONS:
-            print(f"  {actions}: {results['comparison'][actions]['statement']}")
+    """The per-arm table and the comparison's statements (:func:`mingle.training.comparison.comparison_summary`)."""
+    print("\n" + comparison_summary(results))
 
 
 def cli(

@@ -1,6 +1,7 @@
 """Training: actor/critic builders, the PPO loop, checkpoints, evaluation."""
 
 from .checkpoints import list_pretrained, load_checkpoint, load_policy, save_checkpoint
+from .comparison import comparison_summary, plot_comparison
 from .config import check_config, config, env_kwargs, make_training_env
 from .evaluation import evaluate, evaluate_episodes, without_state
 from .export import export_policy
@@ -27,6 +28,8 @@ __all__ = [
     "env_kwargs",
     "aggregate",
     "benchmark_results",
+    "comparison_summary",
+    "plot_comparison",
     "evaluate",
     "evaluate_episodes",
     "Interval",

@@ -1,0 +1,104 @@
+"""Reading a comparison of training recipes: the plot and the table of a results file that
+``benchmarks/compare.py`` wrote (``mingle/results/<name>.json``, see :func:`benchmark_results`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from matplotlib.figure import Figure
+
+from .sweeps import benchmark_results, read_run
+
+METRICS = ("success_rate", "collision_free_rate")  # episode-level 0/1 outcomes: Wilson applies
+ACTIONS = ("sampled", "mode")
+COLOURS = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#000000")  # Okabe-Ito
+MARKERS = ("o", "s", "^", "D", "v", "P", "X")
+
+
+def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[str, list[Path]] | None = None) -> Figure:
+    """Per metric a panel of per-seed points (small, hollow) and the mean with its t-interval
+    over seeds (large, filled), per arm and way of acting; with ``runs`` (arm -> run folders)
+    also the success rate of the training batches against frames, one line per run. Saved to
+    ``path`` when given; returns the figure (a notebook shows it).
+
+    >>> fig = plot_comparison(benchmark_results("time_to_competence"))
+    >>> [ax.get_title().split(":")[0] for ax in fig.axes]
+    ['success rate', 'collision free rate']
+    """
+
+    arms = list(results["arms"])
+    panels = len(METRICS) + (runs is not None)
+    fig = Figure(figsize=(4.2 * panels, 3.8), dpi=110)
+    for p, metric in enumerate(METRICS):
+        ax = fig.add_subplot(1, panels, p + 1)
+        ticks, labels = [], []
+        for i, arm in enumerate(arms):
+            colour, marker = COLOURS[i % len(COLOURS)], MARKERS[i % len(MARKERS)]
+            data = results["arms"][arm]
+            for j, actions in enumerate(ACTIONS):
+                x = i + (j - 0.5) * 0.4
+                values = [r["evaluation"][actions][metric] for r in data["seeds"]]
+                jitter = [x + 0.06 * (k - (len(values) - 1) / 2) / max(1, len(values)) for k in range(len(values))]
+                ax.scatter(jitter, values, s=18, marker=marker, facecolors="none", edgecolors=colour, alpha=0.8)
+                row = data["summary"][actions][metric]
+                err = None
+                if row["t_interval"] is not None:
+                    err = [[row["mean"] - row["t_interval"][0]], [row["t_interval"][1] - row["mean"]]]
+                ax.errorbar([x + 0.12], [row["mean"]], yerr=err, fmt=marker, color=colour, ms=8, capsize=4, mec="k")
+                ticks.append(x + 0.06)
+                labels.append(f"{arm}\n{actions}")
+        ax.set_xticks(ticks, labels, fontsize=8)
+        ax.set_xlim(-0.6, len(arms) - 0.4)
+        ax.set_ylim(-0.05, 1.05)  # every metric is a rate
+        ax.set_title(
+            f"{metric.replace('_', ' ')}: seeds and mean, {results.get('confidence', 0.95):.0%} t-interval", fontsize=9
+        )
+        ax.grid(alpha=0.3, axis="y")
+    if runs is not None:
+        ax = fig.add_subplot(1, panels, panels)
+        for i, arm in enumerate(arms):
+            for k, folder in enumerate(runs.get(arm, [])):
+                frames, success = read_run(folder).series("success_rate")
+                style = ("-", "--", ":", "-.")[i % 4]
+                ax.plot(frames, success, style, color=COLOURS[i % len(COLOURS)], lw=1, label=arm if k == 0 else None)
+        ax.set_xlabel("frames")
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_title("success rate of the training batches (sampled)", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    n_seeds = max(len(results["arms"][a]["seeds"]) for a in arms)
+    fig.suptitle(
+        f"{', '.join(arms)}: {results['frames_per_run']:,} frames per run, up to {n_seeds} seeds, "
+        f"{results['episodes']} evaluation episodes each",
+        fontsize=10,
+    )
+    fig.tight_layout()
+    if path is not None:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path)
+    return fig
+
+
+def comparison_summary(results: dict) -> str:
+    """The per-arm table (mean over seeds and its t-interval, per way of acting) and the
+    comparison's statements, as text.
+
+    >>> print(comparison_summary(benchmark_results("time_to_competence")).splitlines()[1].split()[:2])
+    ['fixed', 'sampled']
+    """
+    lines = [f"{results['frames_per_run']:,} frames per run, {results['episodes']} evaluation episodes per seed"]
+    for arm, data in results["arms"].items():
+        for actions in ACTIONS:
+            cells = []
+            for metric in METRICS:
+                row = data["summary"][actions][metric]
+                interval = "" if row["t_interval"] is None else " [{:.3f}, {:.3f}]".format(*row["t_interval"])
+                cells.append(f"{metric} {row['mean']:.3f}{interval}")
+            lines.append(f"  {arm:<10} {actions:<8} " + "   ".join(cells))
+    if results["comparison"]:
+        for actions in ACTIONS:
+            lines.append(f"  {actions}: {results['comparison'][actions]['statement']}")
+    return "\n".join(lines)
+
+
+__all__ = ["benchmark_results", "comparison_summary", "plot_comparison"]
