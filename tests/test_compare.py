@@ -259,3 +259,17 @@ def test_command_line_records_its_command(first, monkeypatch, capsys):
     assert json.loads((root / "cli" / "tiny.json").read_text()) == out
     assert (root / "cli" / "tiny.png").is_file()
     assert "ippo       mode" in capsys.readouterr().out
+
+
+def test_compute_rows_are_the_wall_times_the_results_file_records():
+    from mingle.training.comparison import compute_rows, compute_table
+
+    results = mingle.benchmark_results("time_to_competence")
+    rows = compute_rows(["time_to_competence", "critic_speed"])  # the second is no comparison: skipped
+    assert [r["arm"] for r in rows] == list(results["arms"])
+    for row in rows:
+        minutes = [s["wall_s"] / 60 for s in results["arms"][row["arm"]]["seeds"]]
+        assert (row["minutes_min"], row["minutes_max"]) == (min(minutes), max(minutes))
+        assert row["frames_per_run"] == results["frames_per_run"] and row["seeds"] == len(minutes)
+    table = compute_table(["time_to_competence"]).splitlines()
+    assert len(table) == 2 + len(rows) and f"{min(minutes):.1f}" in table[-1]

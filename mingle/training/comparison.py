@@ -101,4 +101,57 @@ def comparison_summary(results: dict) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["benchmark_results", "comparison_summary", "plot_comparison"]
+def compute_rows(names: list[str] | None = None) -> list[dict]:
+    """What each shipped comparison cost: per results file (``mingle/results/<name>.json`` in
+    the format of ``benchmarks/compare.py``) and arm, the seeds, the frames per run and the
+    wall minutes per run (fewest and most over seeds), with the machine and the command.
+    ``names``: which files (default: every comparison shipped)."""
+    from importlib import resources
+
+    folder = Path(str(resources.files("mingle").joinpath("results")))
+    if names is None:
+        names = sorted(p.stem for p in folder.glob("*.json"))
+    rows = []
+    for name in names:
+        results = benchmark_results(name)
+        if not isinstance(results.get("arms"), dict) or "frames_per_run" not in results:
+            continue  # not a comparison (e.g. a speed measurement)
+        for arm, data in results["arms"].items():
+            minutes = [s["wall_s"] / 60 for s in data["seeds"]]
+            rows.append(
+                {
+                    "comparison": name,
+                    "arm": arm,
+                    "seeds": len(minutes),
+                    "frames_per_run": results["frames_per_run"],
+                    "minutes_min": min(minutes),
+                    "minutes_max": max(minutes),
+                    "machine": results.get("machine", ""),
+                    "threads": results.get("threads"),
+                    "command": results.get("command", ""),
+                    "conditions": results.get("conditions", ""),
+                }
+            )
+    return rows
+
+
+def compute_table(names: list[str] | None = None) -> str:
+    """:func:`compute_rows` as a Markdown table (minutes per run on the machine each file names).
+
+    >>> print(compute_table(["time_to_competence"]).splitlines()[0])
+    | comparison | arm | seeds | frames per run | minutes per run (fastest–slowest seed) | command |
+    """
+    lines = [
+        "| comparison | arm | seeds | frames per run | minutes per run (fastest–slowest seed) | command |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in compute_rows(names):
+        span = f"{r['minutes_min']:.1f}" if r["seeds"] == 1 else f"{r['minutes_min']:.1f}–{r['minutes_max']:.1f}"
+        lines.append(
+            f"| `{r['comparison']}` | {r['arm']} | {r['seeds']} | {r['frames_per_run'] / 1e6:.2f}M | {span} | "
+            f"`{r['command']}` |"
+        )
+    return "\n".join(lines)
+
+
+__all__ = ["benchmark_results", "comparison_summary", "compute_rows", "compute_table", "plot_comparison"]
