@@ -9,6 +9,7 @@ parts:
       - file: notebooks/01_many_agents
       - file: notebooks/02_torchrl_tensordict
       - file: notebooks/03_mingle_world
+      - file: notebooks/04_mappo_from_parts
       - file: notebooks/05_ctde
   - caption: Shaping and curricula
     chapters:
@@ -25,4 +26,5 @@ parts:
   - caption: Reference
     chapters:
       - file: book/instructors
+      - file: book/glossary
       - file: book/references

@@ -137,4 +137,4 @@ def solution(name: str) -> Callable:
     return EXERCISES[name].solution
 
 
-from . import ch01, ch02, ch03, ch05, ch06, ch07, ch08, ch09, ch10, ch11  # noqa: E402,F401  (each registers its exercises)
+from . import ch01, ch02, ch03, ch04, ch05, ch06, ch07, ch08, ch09, ch10, ch11  # noqa: E402,F401  (each registers its exercises)
