@@ -12,9 +12,9 @@ Every final policy is judged on the last stage, whichever stage its run ended on
 unseen episodes per seed (sampled and mode). Writes ``mingle/results/curriculum_vs_scratch.json``
 (per seed, t-intervals over seeds, Welch's interval of the difference and the difference the
 seeds could detect) and ``benchmarks/results/curriculum_vs_scratch.png``. A run takes about
-6 minutes on 2 CPU cores; runs go to ``runs/curriculum_vs_scratch/<arm>/seed<s>``.
+7 minutes on one CPU core; runs go to ``runs/curriculum_vs_scratch/<arm>/seed<s>``.
 
-    python benchmarks/curriculum_vs_scratch.py                 # 5 seeds x 1.62M frames per arm
+    python benchmarks/curriculum_vs_scratch.py                 # 5 seeds x 1.08M frames per arm
     python benchmarks/curriculum_vs_scratch.py --seeds 5 --eval-only
 """
 
@@ -35,7 +35,7 @@ if __name__ == "__main__":
         ARMS,
         compare=("curriculum", "scratch"),
         seeds=5,
-        frames=1_620_000,
+        frames=1_080_000,
         description=__doc__.splitlines()[0],
         judge_in=["curriculum=student", *LAST_STAGE],
     )

@@ -9,7 +9,7 @@ algo:
 env:
   num_envs: 60             # x 450 steps (doors_clutter's 45 s horizon) = one batch of whole episodes
 train:
-  frames: 1_620_000        # 60 batches: about 6 minutes on 2 CPU cores
+  frames: 1_080_000        # 40 batches: about 7 minutes on one CPU core
   frames_per_batch: 27_000
   minibatch_size: 2_700
 curriculum:
