@@ -86,3 +86,48 @@ def test_check_returns_a_passing_function_itself(capsys):
 
     assert check("best_response", mine) is mine
     assert "all" in capsys.readouterr().out
+
+
+# ---------------------------------------------------------------- n_policies (the Dec-POMDP section)
+
+
+def test_n_policies_reference_passes_and_counts_by_brute_force():
+    from itertools import product
+
+    assert evaluate("n_policies", solution("n_policies")).passed
+    # brute force for 2 actions, 2 observations, 2 decisions: list every history, then every assignment
+    histories = [h for t in range(2) for h in product(range(2), repeat=t + 1)]
+    assert len(histories) == 6
+    assert solution("n_policies")(2, 2, 2) == len(list(product(range(2), repeat=len(histories)))) == 64
+
+
+def test_a_memoryless_count_fails_once_there_is_a_second_decision():
+    result = evaluate("n_policies", lambda n_actions, n_observations, horizon: n_actions**n_observations)
+    assert result.status == "failed"
+    assert "case 2 of" in result.message and "two decisions" in result.message
+    assert "expected: 64" in result.message and "got:      4" in result.message
+
+
+def test_counting_only_the_last_decisions_histories_fails():
+    result = evaluate("n_policies", lambda n_actions, n_observations, horizon: n_actions ** (n_observations**horizon))
+    assert result.status == "failed"
+    assert "case 2 of" in result.message and "expected: 64" in result.message and "got:      16" in result.message
+
+
+def test_starting_from_the_empty_history_fails_at_once():
+    def empty_first(n_actions, n_observations, horizon):  # histories of t, not t + 1, observations
+        return n_actions ** sum(n_observations**t for t in range(horizon))
+
+    result = evaluate("n_policies", empty_first)
+    assert result.status == "failed"
+    assert "case 1 of" in result.message and "expected: 4" in result.message
+
+
+def test_a_closed_form_that_divides_by_zero_is_reported_for_one_observation():
+    def closed_form(n_actions, n_observations, horizon):
+        k = n_observations
+        return n_actions ** (k * (k**horizon - 1) // (k - 1))
+
+    result = evaluate("n_policies", closed_form)
+    assert result.status == "failed"
+    assert "a single observation" in result.message and "raised ZeroDivisionError" in result.message

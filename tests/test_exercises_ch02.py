@@ -44,7 +44,51 @@ def bool_arithmetic(rewards, done, gamma):
     return out
 
 
-@pytest.mark.parametrize("name", ["team_return", "returns_to_go"])
+def time_limit_as_terminated(dist, prev_dist, step_count, max_steps, goal_radius):
+    reward = (prev_dist - dist).unsqueeze(-1)
+    terminated = (dist < goal_radius).all(-1, keepdim=True) | (step_count >= max_steps).unsqueeze(-1)
+    truncated = torch.zeros_like(terminated)  # the time limit reported as the end of the task
+    return reward, terminated, truncated, terminated | truncated
+
+
+def agent_dim_last(dist, prev_dist, step_count, max_steps, goal_radius):
+    reward = (prev_dist - dist).unsqueeze(1)  # [E, 1, N]: the agent dimension in the wrong place
+    terminated = (dist < goal_radius).all(-1, keepdim=True)
+    truncated = (step_count >= max_steps).unsqueeze(-1)
+    return reward, terminated, truncated, terminated | truncated
+
+
+def flags_without_trailing_dim(dist, prev_dist, step_count, max_steps, goal_radius):
+    terminated = (dist < goal_radius).all(-1)  # [E] instead of [E, 1]
+    truncated = step_count >= max_steps
+    return (prev_dist - dist).unsqueeze(-1), terminated, truncated, terminated | truncated
+
+
+def any_robot_ends_it(dist, prev_dist, step_count, max_steps, goal_radius):
+    terminated = (dist < goal_radius).any(-1, keepdim=True)  # one robot home ends the team's episode
+    truncated = (step_count >= max_steps).unsqueeze(-1)
+    return (prev_dist - dist).unsqueeze(-1), terminated, truncated, terminated | truncated
+
+
+def truncated_only_if_not_terminated(dist, prev_dist, step_count, max_steps, goal_radius):
+    terminated = (dist < goal_radius).all(-1, keepdim=True)
+    truncated = (step_count >= max_steps).unsqueeze(-1) & ~terminated
+    return (prev_dist - dist).unsqueeze(-1), terminated, truncated, terminated | truncated
+
+
+def reward_sign_flipped(dist, prev_dist, step_count, max_steps, goal_radius):
+    terminated = (dist < goal_radius).all(-1, keepdim=True)
+    truncated = (step_count >= max_steps).unsqueeze(-1)
+    return (dist - prev_dist).unsqueeze(-1), terminated, truncated, terminated | truncated
+
+
+def done_forgets_truncated(dist, prev_dist, step_count, max_steps, goal_radius):
+    terminated = (dist < goal_radius).all(-1, keepdim=True)
+    truncated = (step_count >= max_steps).unsqueeze(-1)
+    return (prev_dist - dist).unsqueeze(-1), terminated, truncated, terminated.clone()
+
+
+@pytest.mark.parametrize("name", ["team_return", "returns_to_go", "step_outcome"])
 def test_reference_passes(name):
     result = exercises.evaluate(name, exercises.solution(name))
     assert result.status == "passed", result.message
@@ -53,7 +97,18 @@ def test_reference_passes(name):
 
 @pytest.mark.parametrize(
     ("name", "wrong"),
-    [("team_return", undiscounted), ("team_return", summed_over_agents), ("returns_to_go", ignores_done)],
+    [
+        ("team_return", undiscounted),
+        ("team_return", summed_over_agents),
+        ("returns_to_go", ignores_done),
+        ("step_outcome", time_limit_as_terminated),
+        ("step_outcome", agent_dim_last),
+        ("step_outcome", flags_without_trailing_dim),
+        ("step_outcome", any_robot_ends_it),
+        ("step_outcome", truncated_only_if_not_terminated),
+        ("step_outcome", reward_sign_flipped),
+        ("step_outcome", done_forgets_truncated),
+    ],
 )
 def test_wrong_answer_is_explained(name, wrong):
     result = exercises.evaluate(name, wrong)
@@ -67,13 +122,42 @@ def test_undiscounted_return_fails_on_the_discounted_case():
     assert "case 2 of 3" in result.message and "gamma = 0.9" in result.message
 
 
+@pytest.mark.parametrize(
+    ("wrong", "case"),
+    [
+        (time_limit_as_terminated, "case 2 of 4"),
+        (agent_dim_last, "case 1 of 4"),
+        (flags_without_trailing_dim, "case 1 of 4"),
+        (any_robot_ends_it, "case 3 of 4"),
+        (truncated_only_if_not_terminated, "case 4 of 4"),
+        (done_forgets_truncated, "case 2 of 4"),
+    ],
+)
+def test_step_outcome_names_the_case_that_gives_the_mistake_away(wrong, case):
+    result = exercises.evaluate("step_outcome", wrong)
+    assert case in result.message, result.message
+
+
+def test_step_outcome_shapes_and_flags():
+    dist = torch.tensor([[0.05, 0.02, 0.09], [0.5, 0.02, 0.09]])
+    reward, terminated, truncated, done = exercises.solution("step_outcome")(
+        dist, dist + 0.1, torch.tensor([5, 2]), 5, 0.1
+    )
+    assert reward.shape == (2, 3, 1) and torch.allclose(reward, torch.full((2, 3, 1), 0.1))
+    for flag in (terminated, truncated, done):
+        assert flag.shape == (2, 1) and flag.dtype == torch.bool
+    assert terminated.flatten().tolist() == [True, False]
+    assert truncated.flatten().tolist() == [True, False]  # the time limit, even on the finishing step
+    assert done.flatten().tolist() == [True, False]
+
+
 def test_an_exception_is_reported_not_raised():
     result = exercises.evaluate("returns_to_go", bool_arithmetic)
     assert result.status == "failed"
     assert "raised" in result.message
 
 
-@pytest.mark.parametrize("name", ["team_return", "returns_to_go"])
+@pytest.mark.parametrize("name", ["team_return", "returns_to_go", "step_outcome"])
 def test_not_implemented_falls_back_to_the_reference(name, capsys):
     assert exercises.evaluate(name, not_implemented).status == "not implemented"
     fn = exercises.check(name, not_implemented)
@@ -105,8 +189,8 @@ def test_student_copy_of_chapter_keeps_no_solution():
     sources = ["".join(c["source"]) if isinstance(c["source"], list) else c["source"] for c in nb["cells"]]
     assert not any("{solution}" in s for s in sources)
     assert not any("BEGIN SOLUTION" in s or "END SOLUTION" in s for s in sources)
-    for name in ("team_return", "returns_to_go"):
+    for name in ("team_return", "returns_to_go", "step_outcome"):
         (cell,) = [s for s in sources if s.startswith(f"def {name}(")]
         assert "raise NotImplementedError" in cell
         assert any(f'mingle.exercises.check("{name}", {name})' in s for s in sources)
-    assert sum("{exercise}" in s for s in sources) == 4
+    assert sum("{exercise}" in s for s in sources) == 5

@@ -1,4 +1,4 @@
-"""Chapter 1 exercises: best responses in a matrix game."""
+"""Chapter 1 exercises: best responses in a matrix game, and counting a Dec-POMDP agent's policies."""
 
 from __future__ import annotations
 
@@ -25,5 +25,35 @@ register(
             Case((torch.tensor([[0.0, 0.0], [1.0, -1.0], [2.0, -3.0]]), torch.tensor([0.8, 0.2])), "3 rows"),
         ),
         hint="the expected payoff of each row is payoff @ opponent; return the index of the largest as an int",
+    )
+)
+
+
+def n_policies(n_actions: int, n_observations: int, horizon: int) -> int:
+    """Deterministic history-based policies of one Dec-POMDP agent over ``horizon`` decisions.
+
+    The agent observes before every decision (as after a TorchRL reset), so at decision
+    ``t = 0, ..., horizon - 1`` its history holds ``t + 1`` observations and can be any of
+    ``n_observations ** (t + 1)`` sequences; a policy picks one of ``n_actions`` for each.
+    """
+    histories = sum(n_observations ** (t + 1) for t in range(horizon))
+    return n_actions**histories
+
+
+register(
+    Exercise(
+        "n_policies",
+        n_policies,
+        (
+            Case((2, 2, 1), "one decision: memory cannot help yet"),
+            Case((2, 2, 2), "two decisions"),
+            Case((3, 2, 3), "three actions, three decisions"),
+            Case((2, 1, 4), "a single observation"),
+            Case((2, 3, 2), "three observations"),
+        ),
+        hint=(
+            "count the histories first: n_observations ** (t + 1) of them at decision t, summed over "
+            "t = 0, ..., horizon - 1; each gets its own action, so raise n_actions to that count"
+        ),
     )
 )
