@@ -11,7 +11,7 @@ from helpers import drive, make_world
 
 
 def test_references_pass():
-    for name in ("stall_clock", "deadlock", "net_deadlock", "steady_promotion"):
+    for name in ("stall_clock", "deadlock", "net_deadlock", "steady_promotion", "shaped_return"):
         assert ex.evaluate(name, ex.solution(name)).passed
 
 
@@ -44,6 +44,26 @@ def net_ignoring_goal(dist_window, on_goal, min_net):
     return -(dist_window[..., 0] - dist_window[..., -1] < min_net).float()
 
 
+def shaped_without_gamma_on_phi(rewards, potentials, gamma, terminal):  # Phi_{t+1} - Phi_t, the gamma = 1 form
+    phi = potentials.clone()
+    if terminal:
+        phi[..., -1] = 0.0
+    discount = gamma ** torch.arange(rewards.shape[-1], dtype=rewards.dtype)
+    return ((rewards + phi[..., 1:] - phi[..., :-1]) * discount).sum(-1)
+
+
+def shaped_keeping_the_last_potential(rewards, potentials, gamma, terminal):  # Phi_T kept at a terminal
+    discount = gamma ** torch.arange(rewards.shape[-1], dtype=rewards.dtype)
+    return ((rewards + gamma * potentials[..., 1:] - potentials[..., :-1]) * discount).sum(-1)
+
+
+def shaped_undiscounted(rewards, potentials, gamma, terminal):  # the shaped rewards summed without gamma^t
+    phi = potentials.clone()
+    if terminal:
+        phi[..., -1] = 0.0
+    return (rewards + gamma * phi[..., 1:] - phi[..., :-1]).sum(-1)
+
+
 @pytest.mark.parametrize(
     ("name", "wrong", "case"),
     [
@@ -55,6 +75,9 @@ def net_ignoring_goal(dist_window, on_goal, min_net):
         ("net_deadlock", net_reversed, "case 1"),
         ("net_deadlock", net_ignoring_goal, "case 2"),
         ("steady_promotion", rolling_success_rule, "case 3"),  # the mean rule is fooled by one lucky run
+        ("shaped_return", shaped_without_gamma_on_phi, "case 2"),
+        ("shaped_return", shaped_keeping_the_last_potential, "case 3"),
+        ("shaped_return", shaped_undiscounted, "case 1"),
     ],
 )
 def test_typical_mistakes_fail_with_the_case(name, wrong, case):
@@ -115,3 +138,24 @@ def test_the_windowed_exercise_term_catches_rocking_and_matches_the_built_in():
     assert all(i["reward_net"].item() == i["reward_deadlock"].item() for i in infos)
     first = next((k + 1) * 0.1 for k, i in enumerate(infos) if i["reward_deadlock"].item() < 0)
     assert first - began <= 3.0 + 1.0
+
+
+def test_the_shaped_return_telescopes_and_keeps_the_ranking_only_with_a_terminal():
+    """What the exercise teaches: the shaping adds gamma^T Phi_T - Phi_0, so with Phi_T = 0 every
+    trajectory from one start moves by the same -Phi_0, and without it the end term can reorder them."""
+    shaped = ex.solution("shaped_return")
+    gamma, steps = 0.9, 20
+    gen = torch.Generator().manual_seed(0)
+    rewards = torch.rand(2, steps, generator=gen, dtype=torch.float64)
+    phi = torch.rand(2, steps + 1, generator=gen, dtype=torch.float64)
+    phi[:, 0] = phi[0, 0]
+    plain = ((gamma ** torch.arange(steps, dtype=torch.float64)) * rewards).sum(-1)
+    cut_off = shaped(rewards, phi, gamma, False)
+    assert torch.allclose(cut_off - plain, gamma**steps * phi[:, -1] - phi[:, 0])
+    assert torch.allclose(shaped(rewards, phi, gamma, True) - plain, -phi[:, 0])
+    gap = (plain[0] - plain[1]).item()
+    phi[0 if gap > 0 else 1, -1], phi[1 if gap > 0 else 0, -1] = 0.0, (abs(gap) + 0.1) / gamma**steps
+    flipped = shaped(rewards, phi, gamma, False)
+    assert (flipped[0] - flipped[1]).item() * gap < 0  # the end term reverses the ranking
+    kept = shaped(rewards, phi, gamma, True)
+    assert (kept[0] - kept[1]).item() == pytest.approx(gap)

@@ -11,7 +11,7 @@ from mingle.world.safety import limit_speed
 
 
 def test_references_pass():
-    for name in ("t_interval", "speed_cap"):
+    for name in ("t_interval", "wilson", "speed_cap"):
         assert ex.evaluate(name, ex.solution(name)).passed
 
 
@@ -31,6 +31,21 @@ def normal_quantile(values, critical):
     """A typical mistake: 1.96 whatever the critical value handed in."""
     half = 1.96 * values.std() / math.sqrt(len(values))
     return torch.stack((values.mean() - half, values.mean() + half))
+
+
+def wald(successes, n, z):
+    """A typical mistake: Wald's interval p -+ z sqrt(p (1 - p) / n), a point at 0 and n successes."""
+    p = successes / n
+    half = z * math.sqrt(p * (1 - p) / n)
+    return (max(0.0, p - half), min(1.0, p + half))
+
+
+def wilson_without_the_correction_inside(successes, n, z):
+    """A typical mistake: Wilson's centre with Wald's half-width (no z²/4n² term, no division)."""
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n)
+    return (max(0.0, centre - half), min(1.0, centre + half))
 
 
 def no_clamp(free, margin, gain, v_max):
@@ -54,6 +69,8 @@ def no_margin(free, margin, gain, v_max):
         ("t_interval", population_sd, "case 1"),
         ("t_interval", over_n, "case 1"),
         ("t_interval", normal_quantile, "case 1"),
+        ("wilson", wald, "case 1"),
+        ("wilson", wilson_without_the_correction_inside, "case 1"),
         ("speed_cap", no_clamp, "case 3"),
         ("speed_cap", no_top_speed, "case 1"),
         ("speed_cap", no_margin, "case 2"),
@@ -69,6 +86,20 @@ def test_the_exercise_interval_is_the_kits_with_its_critical_value():
     low, high = ex.solution("t_interval")(values, mingle.t_critical(0.95, 4)).tolist()
     kit = mingle.t_interval(values)
     assert low == pytest.approx(kit.low, abs=1e-6) and high == pytest.approx(kit.high, abs=1e-6)
+
+
+def test_wald_collapses_where_the_exercise_does_not():
+    assert wald(0, 10, 1.96) == (0.0, 0.0) and wald(200, 200, 1.96) == (1.0, 1.0)
+    low, high = ex.solution("wilson")(200, 200, 1.96)
+    assert high == 1.0 and low < 0.99
+
+
+@pytest.mark.parametrize(("successes", "n"), [(0, 10), (45, 100), (155, 200), (200, 200), (1, 3)])
+def test_the_exercise_interval_is_the_kits_wilson(successes, n):
+    z = 1.959963984540054  # the two-sided 95% normal quantile
+    low, high = ex.solution("wilson")(successes, n, z)
+    kit = mingle.wilson_interval(successes, n)
+    assert low == pytest.approx(kit.low, abs=1e-9) and high == pytest.approx(kit.high, abs=1e-9)
 
 
 def test_the_exercise_cap_is_the_filters():

@@ -103,8 +103,10 @@ def test_every_student_and_exercise_gets_a_row(graded):
     assert list(got[0]) == ["student", "notebook", "exercise", "status", "message"]
     students = ["alice", "bob", "carol", "dave", "eve"]
     assert [(r["student"], r["exercise"]) for r in got] == [
-        (s, e) for s in students for e in ("team_return", "returns_to_go")
+        (s, e) for s in students for e in chapter_exercises()[2]
     ]
+    # the made-up notebooks hold only the first two of chapter 2's exercises: the rest are missing
+    assert {r["status"] for r in got if r["exercise"] == "step_outcome"} == {"missing"}
     assert {r["notebook"] for r in got} == {CH2, "carol.ipynb"}
 
 
@@ -129,13 +131,9 @@ def test_crash_timeout_and_memory_are_recorded_and_the_rest_still_graded(graded)
     assert f"ran past its {TIMEOUT} s limit in cell 5" in summary["dave"]["notebooks"]
     assert "cell 4 raised MemoryError;" in summary["bob"]["notebooks"] + ";"  # the 4 GB limit held
     assert "ran to the end in" in summary["alice"]["notebooks"]
-    assert [summary[k]["score"] for k in ("alice", "bob", "carol", "dave", "eve")] == [
-        "2/2",
-        "0/2",
-        "1/2",
-        "2/2",
-        "0/2",
-    ]
+    total = len(chapter_exercises()[2])  # every exercise of the chapter counts, the missing ones too
+    scores = [summary[k]["score"] for k in ("alice", "bob", "carol", "dave", "eve")]
+    assert scores == [f"{n}/{total}" for n in (2, 0, 1, 2, 0)]
 
 
 def test_patching_the_kit_in_the_notebook_or_the_function_does_not_pass(graded):
@@ -159,7 +157,7 @@ def test_submissions_are_untouched_and_feedback_is_written(graded):
     subs, before, out = graded
     assert snapshot(subs) == before  # nothing written, changed or added, not even __pycache__ or checkpoints
     feedback = (out.parent / "feedback" / "bob.md").read_text()
-    assert "Exercises passed: **0/2**" in feedback
+    assert f"Exercises passed: **0/{len(chapter_exercises()[2])}**" in feedback
     assert "### team_return: failed" in feedback and "expected: 3.34" in feedback and "hint:" in feedback
     assert "returns_to_go: not implemented yet." in feedback
     assert sorted(p.name for p in (out.parent / "feedback").iterdir()) == [
@@ -191,7 +189,7 @@ def test_find_solution_takes_the_last_definition_and_only_definitions():
 
 def test_the_expected_exercises_come_from_the_registry():
     chapters = chapter_exercises()
-    assert chapters[2] == ["team_return", "returns_to_go"]
+    assert chapters[2] == ["team_return", "returns_to_go", "step_outcome"]
     assert chapters[3] == ["goal_bearing", "unicycle_step"]
     assert sum(len(v) for v in chapters.values()) == len(mingle.exercises.EXERCISES)
 

@@ -1,4 +1,5 @@
-"""Chapter 6 exercises: deadlock terms, from the stall clock up to net progress over a window."""
+"""Chapter 6 exercises: deadlock terms, from the stall clock up to net progress over a window,
+and the discounted return of a trajectory under potential-based shaping."""
 
 from __future__ import annotations
 
@@ -27,6 +28,18 @@ def net_deadlock(dist_window: Tensor, on_goal: Tensor, min_net: float) -> Tensor
     elsewhere. ``dist_window`` [B, N, W + 1] holds the distances to the goal (m), oldest first."""
     net = dist_window[..., 0] - dist_window[..., -1]
     return -(~on_goal & (net < min_net)).float()
+
+
+def shaped_return(rewards: Tensor, potentials: Tensor, gamma: float, terminal: bool) -> Tensor:
+    """Discounted shaped return [...] of trajectories ``rewards`` [..., T] with potentials
+    ``potentials`` [..., T + 1] (Phi_0 .. Phi_T): ``sum_t gamma^t (r_t + gamma Phi_{t+1} - Phi_t)``,
+    with ``Phi_T`` taken as 0 when the trajectory ends in a ``terminal`` state."""
+    phi = potentials.clone()
+    if terminal:
+        phi[..., -1] = 0.0  # nothing follows a terminal state, so its potential is 0
+    steps = rewards.shape[-1]
+    discount = gamma ** torch.arange(steps, dtype=rewards.dtype)
+    return ((rewards + gamma * phi[..., 1:] - phi[..., :-1]) * discount).sum(-1)
 
 
 _T = torch.tensor
@@ -70,5 +83,25 @@ register(
             Case((_T([[[0.5, 0.52, 0.5]], [[0.5, 0.45, 0.4]]]), _T([[False], [False]]), 0.06), "two environments"),
         ),
         hint="net progress is how much closer the robot is now than at the oldest entry, however it moved in between",
+    )
+)
+register(
+    Exercise(
+        "shaped_return",
+        shaped_return,
+        (
+            Case(
+                (_T([1.0, 0.0, 2.0]), _T([0.0, 0.0, 0.0, 0.0]), 0.9, False), "no shaping: the plain discounted return"
+            ),
+            Case((_T([0.0, 0.0]), _T([-2.0, -1.0, -0.5]), 0.9, False), "cut off by a time limit: Phi_T counts"),
+            Case((_T([0.0, 0.0]), _T([-2.0, -1.0, -0.5]), 0.9, True), "ends in a terminal: Phi_T is 0"),
+            Case(
+                (_T([[1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 1.0, 0.0]]), _T([[-1.0, 2.0, -3.0, 0.5, 4.0]] * 2), 0.5, True),
+                "two trajectories at once, a terminal at the end",
+            ),
+            Case((_T([0.5, 0.5, 0.5]), _T([1.0, 3.0, -2.0, 5.0]), 1.0, False), "no discount"),
+        ),
+        hint="shape first, r_t + gamma * Phi_{t+1} - Phi_t, then discount by gamma**t and sum; "
+        "at a terminal use 0 for the last potential",
     )
 )

@@ -8,7 +8,7 @@ overrides:
   - env.num_envs=100
   - "+env.reward_terms={smooth: 'my_terms:smooth_turning'}"  # your term, by import path
   - "+env.reward={smooth: 0.05}"                           # its weight; built-in terms keep theirs
-  - train.frames=1500000                                   # about 5 minutes on 2 CPU cores
+  - train.frames=1500000                                   # time a short run first: progress.csv logs seconds
   - train.frames_per_batch=30000                           # num_envs x max_steps: 100 x 300
   - train.minibatch_size=3000
   - log.dir=runs/capstone
