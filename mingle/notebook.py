@@ -1,9 +1,8 @@
-"""Small helpers the chapters share: fast mode, the device, Colab detection."""
+"""Small helpers the chapters share: fast mode, the device, the versions in use."""
 
 from __future__ import annotations
 
 import os
-import sys
 
 import torch
 
@@ -20,10 +19,44 @@ def budget(normal, fast):
     return fast if fast_mode() else normal
 
 
-def in_colab() -> bool:
-    return "google.colab" in sys.modules
+DEVICE_ENV = "MINGLE_DEVICE"
 
 
 def device() -> torch.device:
-    """A GPU when one is present, else the CPU; nothing in the kit requires a GPU."""
-    return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    """Where the chapters train: the CPU unless ``MINGLE_DEVICE`` names another device (e.g.
+    ``cuda``). The chapters' timings were measured on 2 CPU cores and none on a GPU, and their
+    small batches are not known to run faster there, so a GPU is used only when asked for."""
+    name = os.environ.get(DEVICE_ENV, "cpu").strip() or "cpu"
+    try:
+        chosen = torch.device(name)
+    except RuntimeError:
+        raise ValueError(f"{DEVICE_ENV} must name a torch device such as 'cpu' or 'cuda', got {name!r}") from None
+    if chosen.type == "cuda" and not torch.cuda.is_available():
+        raise ValueError(f"{DEVICE_ENV}={name!r} but torch finds no CUDA GPU here")
+    return chosen
+
+
+def versions() -> str:
+    """The versions this session ended with, whether a GPU was found, and where the chapters
+    will train (the first cell of every chapter prints it).
+
+    >>> versions().startswith("torch ")
+    True
+    """
+    import tensordict
+    import torchrl
+    import vmas
+
+    from . import __version__
+
+    line = (
+        f"torch {torch.__version__}, torchrl {torchrl.__version__}, tensordict {tensordict.__version__}, "
+        f"vmas {vmas.__version__}, mingle {__version__}"
+    )
+    if torch.cuda.is_available():
+        gpu = f"GPU found: {torch.cuda.get_device_name(0)}"
+        gpu += f"; chapters train on {device()} (set {DEVICE_ENV}=cuda to use it; timings then differ from the book's"
+        gpu += " CPU figures)"
+    else:
+        gpu = "no GPU found; chapters train on the CPU (the book's timings are for 2 CPU cores)"
+    return f"{line}\n{gpu}"

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import jupytext
 import pytest
+import torch
 import yaml
 
 from mingle.students import SOLUTION_PROMPTS, SOLUTION_TAG, strip_code, student_notebook
@@ -178,3 +179,27 @@ def test_a_wrong_answer_gets_a_helpful_message():
     assert crashed.status == "failed" and "got:" in crashed.message
     with pytest.raises(ValueError, match="unknown exercise"):
         ex.evaluate("no-such-exercise", unfinished)
+
+
+def test_chapters_train_on_the_cpu_unless_a_device_is_asked_for(monkeypatch):
+    from mingle.notebook import DEVICE_ENV, device, versions
+
+    monkeypatch.delenv(DEVICE_ENV, raising=False)
+    assert device() == torch.device("cpu")
+    monkeypatch.setenv(DEVICE_ENV, "gpu0")
+    with pytest.raises(ValueError, match="MINGLE_DEVICE must name a torch device"):
+        device()
+    if not torch.cuda.is_available():
+        monkeypatch.setenv(DEVICE_ENV, "cuda")
+        with pytest.raises(ValueError, match="finds no CUDA GPU"):
+            device()
+        monkeypatch.delenv(DEVICE_ENV)
+        assert versions().endswith("no GPU found; chapters train on the CPU (the book's timings are for 2 CPU cores)")
+    assert f"torch {torch.__version__}," in versions()
+
+
+@pytest.mark.parametrize("chapter", chapters())
+def test_the_first_cell_prints_the_versions_and_the_gpu(chapter):
+    nb = jupytext.read(ROOT / f"{chapter}.md")
+    first = next(c.source for c in nb.cells if c.cell_type == "code")
+    assert first.rstrip().splitlines()[-1].startswith("print(versions())")
