@@ -89,6 +89,7 @@ def test_the_exercise_clock_is_the_worlds():
     prev, progress = torch.rand(4, 3), torch.randn(4, 3) * 0.01
     on_goal = torch.rand(4, 3) > 0.7
     expected = stall_clock(prev, progress, on_goal, 0.1, 0.002)
+    assert ex.solution("stall_clock") is stall_clock  # one clock: the exercise's reference is the kit's
     assert torch.equal(ex.solution("stall_clock")(prev, progress, on_goal, 0.1, 0.002), expected)
 
 

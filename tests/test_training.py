@@ -343,3 +343,21 @@ def test_the_command_line_names_the_choices_of_an_unknown_group_option(capsys):
     assert exit_info.value.code == 2
     err = capsys.readouterr().err
     assert "Available options in 'algo': ippo mappo" in err and "Traceback" not in err
+
+
+def test_log_eval_episodes_judges_the_final_policy_on_unseen_episodes(tmp_path):
+    import json
+
+    cfg = small("train.frames=320", "log.eval_episodes=6", f"log.dir={tmp_path}", "log.name=judged", "log.gif=false")
+    cfg.log.tensorboard = cfg.log.progress = False
+    result = mingle.train(cfg)
+    stored = json.loads((result.run_dir / "evaluation.json").read_text())
+    env = mingle.make_env(num_envs=6, seed=10_000, **mingle.load_checkpoint(result.checkpoint)["env_kwargs"])
+    policy = mingle.load_policy(result.checkpoint, env=env)
+    for name, deterministic in (("mode", True), ("sampled", False)):
+        expected = mingle.evaluate(policy, env, 6, seed=10_000, deterministic=deterministic)
+        assert stored[name]["episodes"] == 6
+        assert stored[name]["success_rate"] == pytest.approx(expected["success_rate"])
+        assert stored[name]["mean_return"] == pytest.approx(expected["mean_return"])
+    with pytest.raises(ValueError, match="log.eval_episodes must be an integer >= 0"):
+        small("log.eval_episodes=-1")

@@ -41,7 +41,7 @@ log:
   gif: true                # a GIF of the final policy
   gif_steps: null          # default: one episode
   checkpoint_every: 10     # iterations between checkpoints (the final one is always written)
-  eval_episodes: 0         # > 0: evaluate on unseen seeds at the end and store the table
+  eval_episodes: 0         # > 0: the final policy on this many unseen episodes (seeds from 10,000), to evaluation.json
 
 # Only `python -m mingle train --multirun ...` reads this: where Hydra's sweeps go.
 hydra:

@@ -6,14 +6,8 @@ from __future__ import annotations
 import torch
 from torch import Tensor
 
+from ..world.metrics import stall_clock  # the reference is the kit's own clock
 from . import Case, Exercise, register
-
-
-def stall_clock(previous: Tensor, progress: Tensor, on_goal: Tensor, dt: float, min_progress: float) -> Tensor:
-    """Seconds [B, N] each robot has been stalled: ``previous + dt`` when it is away from its
-    goal and gained less than ``min_progress`` (m) this step, else 0."""
-    stalled = ~on_goal & (progress < min_progress)
-    return torch.where(stalled, previous + dt, torch.zeros_like(previous))
 
 
 def deadlock(stalled_s: Tensor, on_goal: Tensor, window_s: float) -> Tensor:

@@ -86,6 +86,9 @@ def check_config(cfg: DictConfig) -> None:
     if t.frames < t.frames_per_batch:
         raise ValueError(f"train.frames ({t.frames}) must be >= train.frames_per_batch ({t.frames_per_batch})")
     _in_range(cfg, "train.lr", 0.0, 1.0, open_low=True)
+    episodes = cfg.log.get("eval_episodes", 0)
+    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 0:
+        raise ValueError(f"log.eval_episodes must be an integer >= 0 (0: no final evaluation), got {episodes!r}")
     if cfg.train.get("lr_final") is not None:
         _in_range(cfg, "train.lr_final", 0.0, 1.0)
     _in_range(cfg, "train.gamma", 0.0, 1.0, open_low=True)

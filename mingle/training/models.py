@@ -19,13 +19,13 @@ from torch import Tensor, nn
 from torchrl.envs import EnvBase
 from torchrl.modules import MLP, MultiAgentMLP, ProbabilisticActor, TanhNormal
 
+from ..env import STATE_KEY
 from ..world.vectors import layout, split
 
 OBS_KEY = ("agents", "observation")
 ACTION_KEY = ("agents", "action")
 LOG_PROB_KEY = ("agents", "action_log_prob")
 VALUE_KEY = ("agents", "state_value")
-STATE_KEY = "state"
 
 ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}
 
@@ -63,7 +63,7 @@ def input_statistics(env: EnvBase, steps: int = 50, seed: int = 0) -> tuple[Stan
     return obs, state
 
 
-def _mlp(n_in: int, n_out: int, n_agents: int, centralised: bool, share: bool, algo, device) -> MultiAgentMLP:
+def _mlp(n_in: int, n_out: int, n_agents: int, *, centralised: bool, share: bool, algo, device) -> MultiAgentMLP:
     if algo.activation not in ACTIVATIONS:
         raise ValueError(f"algo.activation must be one of {sorted(ACTIVATIONS)}, got {algo.activation!r}")
     return MultiAgentMLP(
@@ -94,7 +94,15 @@ def make_actor(
     norm = obs_norm if obs_norm is not None else Standardise.identity(obs_dim, device)
     net = nn.Sequential(
         norm.to(device),
-        _mlp(obs_dim, 2 * spec.shape[-1], n_agents, False, bool(algo.share_actor), algo, device),
+        _mlp(
+            obs_dim,
+            2 * spec.shape[-1],
+            n_agents,
+            centralised=False,
+            share=bool(algo.share_actor),
+            algo=algo,
+            device=device,
+        ),
         NormalParamExtractor(),
     )
     module = TensorDictModule(net, in_keys=[OBS_KEY], out_keys=[("agents", "loc"), ("agents", "scale")])
@@ -206,14 +214,18 @@ def make_critic(
     share = bool(algo.share_critic)
     obs_norm = (obs_norm if obs_norm is not None else Standardise.identity(obs_dim, device)).to(device)
     if algo.critic == "local":
-        net = nn.Sequential(obs_norm, _mlp(obs_dim, 1, n_agents, False, share, algo, device))
+        net = nn.Sequential(
+            obs_norm, _mlp(obs_dim, 1, n_agents, centralised=False, share=share, algo=algo, device=device)
+        )
         return TensorDictModule(net, in_keys=[OBS_KEY], out_keys=[VALUE_KEY])
     if algo.critic != "centralised":
         raise ValueError(f"algo.critic must be 'centralised' or 'local', got {algo.critic!r}")
     if algo.critic_input == "pooled":
         return _pooled_critic(env, algo, obs_dim, obs_norm, state_norm, device)
     if algo.critic_input == "observations":
-        net = nn.Sequential(obs_norm, _mlp(obs_dim, 1, n_agents, True, share, algo, device))
+        net = nn.Sequential(
+            obs_norm, _mlp(obs_dim, 1, n_agents, centralised=True, share=share, algo=algo, device=device)
+        )
         return TensorDictModule(net, in_keys=[OBS_KEY], out_keys=[VALUE_KEY])
     if algo.critic_input != "state":
         raise ValueError(f"algo.critic_input must be 'state', 'observations' or 'pooled', got {algo.critic_input!r}")
@@ -221,7 +233,7 @@ def make_critic(
         raise ValueError("algo.critic_input='state' needs an env with a global 'state'; use 'observations'")
     state_dim = env.observation_spec[STATE_KEY].shape[-1]
     state_norm = (state_norm if state_norm is not None else Standardise.identity(state_dim, device)).to(device)
-    mlp = _mlp(obs_dim + state_dim, 1, n_agents, False, share, algo, device)
+    mlp = _mlp(obs_dim + state_dim, 1, n_agents, centralised=False, share=share, algo=algo, device=device)
     return TensorDictModule(StateCritic(mlp, obs_norm, state_norm), in_keys=[OBS_KEY, STATE_KEY], out_keys=[VALUE_KEY])
 
 

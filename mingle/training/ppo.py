@@ -8,6 +8,7 @@ advantages with GAE, run ``epochs`` passes of minibatch gradient steps, log, che
 from __future__ import annotations
 
 import copy
+import json
 import math
 import time
 from dataclasses import dataclass, field
@@ -24,7 +25,7 @@ from torchrl.modules import PopArtValueNorm
 from torchrl.objectives.multiagent import IPPOLoss, MAPPOLoss
 
 from ..curriculum import Curriculum, PromotionRule, Scheduler, stage_env
-from ..env import horizon_of, scenario_of
+from ..env import horizon_of, make_env, scenario_of
 from ..world.metrics import summarize
 from .callbacks import (
     Callback,
@@ -308,6 +309,8 @@ class Trainer:
             **extra,
         )
         plot_history(self.history, self.run.dir / "learning_curves.png", title=self.run.dir.name)
+        if self.cfg.log.get("eval_episodes", 0) and self.scfg.env.kind == "mingle":
+            final_evaluation(checkpoint, self.cfg.log.eval_episodes, self.run.dir / "evaluation.json")
         if self.cfg.log.gif and self.scfg.env.kind == "mingle":
             _final_gif(self.scfg, self.actor, self.run.dir / "final.gif", self.cfg.log.gif_steps or self.horizon)
         for callback in self.callbacks:
@@ -336,6 +339,25 @@ def train(cfg: DictConfig, promotion_rule: PromotionRule | None = None, callback
     Defined in chapter 5 (CTDE).
     """
     return Trainer(cfg, callbacks=callbacks, promotion_rule=promotion_rule).fit()
+
+
+EVAL_SEED = 10_000  # evaluation seeds start here, clear of the training seeds
+
+
+def final_evaluation(checkpoint: Path, episodes: int, path: Path) -> dict:
+    """``log.eval_episodes``: the final policy on ``episodes`` unseen episodes (seeds from
+    10,000) of its last world, by the mode and sampled, written to ``path`` as JSON."""
+    from .checkpoints import load_policy
+    from .evaluation import evaluate
+
+    kwargs = load_checkpoint(checkpoint)["env_kwargs"]
+    env = make_env(num_envs=min(100, episodes), seed=EVAL_SEED, **kwargs)
+    policy = load_policy(checkpoint, env=env)
+    out = {"episodes": episodes, "seed": EVAL_SEED, "world": kwargs}
+    for name, deterministic in (("mode", True), ("sampled", False)):
+        out[name] = evaluate(policy, env, episodes, seed=EVAL_SEED, deterministic=deterministic)
+    path.write_text(json.dumps(out, indent=1, default=float) + "\n")
+    return out
 
 
 def continued_runs(start: dict) -> list[dict]:

@@ -66,8 +66,3 @@ def ray_circle_hits(origin: Tensor, direction: Tensor, centre: Tensor, radius: T
     root = disc.clamp_min(0.0).sqrt_()
     miss = (disc < 0).logical_or_(along + root < 0)
     return (along - root).clamp_min_(0.0).masked_fill_(miss, float("inf")).amin(-1)
-
-
-def wrap_angle(angle: Tensor) -> Tensor:
-    """Angle wrapped to [-pi, pi) (radians)."""
-    return torch.remainder(angle + torch.pi, 2 * torch.pi) - torch.pi

@@ -19,7 +19,6 @@ from .geometry import ray_circle_hits, ray_segment_hits
 LDS01_MIN_RANGE = 0.12  # m, TurtleBot3 e-Manual, LDS-01 specification
 LDS01_MAX_RANGE = 3.5  # m
 LDS01_BEAMS = 360
-GAZEBO_NOISE_STD = 0.01  # m, the turtlebot3_gazebo LiDAR noise model
 
 
 @dataclass(frozen=True)
