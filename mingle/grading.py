@@ -110,11 +110,11 @@ class KitModified(RuntimeError):
 
 def chapter_exercises() -> dict[int, list[str]]:
     """The exercises of each chapter, from the kit's registry: ``{2: ["team_return", "returns_to_go"], ...}``."""
-    from .exercises import EXERCISES
+    from .exercises import CHAPTER_OF, EXERCISES
 
     chapters: dict[int, list[str]] = {}
-    for name, ex in EXERCISES.items():
-        m = re.fullmatch(r"mingle\.exercises\.ch(\d+)", ex.solution.__module__)
+    for name in EXERCISES:
+        m = re.fullmatch(r"mingle\.exercises\.ch(\d+)", CHAPTER_OF[name])
         if m:
             chapters.setdefault(int(m.group(1)), []).append(name)
     return chapters

@@ -153,6 +153,7 @@ def _options():
         "lidar_noise_std": 0.0,
         "lidar_dropout": 0.0,
         "safety_filter": True,
+        "team_reward": False,
         "reward": {},
         "gamma": 0.99,  # the learner's discount, for the potential-based progress term
     }

@@ -15,6 +15,7 @@ kit's reference implementation otherwise (saying so), so later cells always run.
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -44,8 +45,14 @@ class Exercise:
 EXERCISES: dict[str, Exercise] = {}
 
 
+CHAPTER_OF: dict[str, str] = {}  # exercise name -> the module that registered it (mingle.exercises.chNN)
+
+
 def register(exercise: Exercise) -> Exercise:
+    """Add ``exercise`` to the registry, under the chapter module that registers it (its
+    reference may live elsewhere in the kit, as ``stall_clock`` does)."""
     EXERCISES[exercise.name] = exercise
+    CHAPTER_OF[exercise.name] = sys._getframe(1).f_globals["__name__"]
     return exercise
 
 
