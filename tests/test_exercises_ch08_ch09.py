@@ -1,6 +1,7 @@
 """Chapters 8 and 9: references pass, typical mistakes fail, and the references agree with the kit."""
 
 import math
+import statistics
 
 import pytest
 import torch
@@ -11,7 +12,7 @@ from mingle.world.safety import limit_speed
 
 
 def test_references_pass():
-    for name in ("t_interval", "wilson", "speed_cap"):
+    for name in ("t_interval", "wilson", "symptoms", "speed_cap"):
         assert ex.evaluate(name, ex.solution(name)).passed
 
 
@@ -48,6 +49,57 @@ def wilson_without_the_correction_inside(successes, n, z):
     return (max(0.0, centre - half), min(1.0, centre + half))
 
 
+def _flags(kl, clip, explained):
+    """``symptoms``' two rules on already reduced numbers."""
+    found = set()
+    if kl > 0.05 or clip > 0.3:
+        found.add("step too large")
+    if explained < 0.2:
+        found.add("critic not learning")
+    return found
+
+
+def first_iteration_only(history):
+    """A typical mistake: judging the run by its first iteration, where every critic is untrained."""
+    row = history[0]
+    return _flags(row["kl_approx"], row["clip_fraction"], row["explained_variance"])
+
+
+def last_iteration_only(history):
+    """A typical mistake: judging the run by its last iteration alone."""
+    row = history[-1]
+    return _flags(row["kl_approx"], row["clip_fraction"], row["explained_variance"])
+
+
+def means_not_medians(history):
+    """A typical mistake: means, which one odd iteration can drag over a limit."""
+    late = history[len(history) // 2 :]
+    return _flags(
+        statistics.mean(r["kl_approx"] for r in history),
+        statistics.mean(r["clip_fraction"] for r in history),
+        statistics.mean(r["explained_variance"] for r in late),
+    )
+
+
+def critic_over_the_whole_run(history):
+    """A typical mistake: the critic judged over every iteration, including its untrained start."""
+    return _flags(
+        statistics.median(r["kl_approx"] for r in history),
+        statistics.median(r["clip_fraction"] for r in history),
+        statistics.median(r["explained_variance"] for r in history),
+    )
+
+
+def kl_only(history):
+    """A typical mistake: the step judged by the KL alone, ignoring the clip fraction."""
+    late = history[len(history) // 2 :]
+    return _flags(
+        statistics.median(r["kl_approx"] for r in history),
+        0.0,
+        statistics.median(r["explained_variance"] for r in late),
+    )
+
+
 def no_clamp(free, margin, gain, v_max):
     """A typical mistake: inside the margin the cap goes negative, so the robot is sent backwards."""
     return torch.minimum(gain * (free - margin), torch.full_like(free, v_max))
@@ -71,6 +123,11 @@ def no_margin(free, margin, gain, v_max):
         ("t_interval", normal_quantile, "case 1"),
         ("wilson", wald, "case 1"),
         ("wilson", wilson_without_the_correction_inside, "case 1"),
+        ("symptoms", first_iteration_only, "case 1"),
+        ("symptoms", last_iteration_only, "case 2"),
+        ("symptoms", means_not_medians, "case 2"),
+        ("symptoms", critic_over_the_whole_run, "case 1"),
+        ("symptoms", kl_only, "case 4"),
         ("speed_cap", no_clamp, "case 3"),
         ("speed_cap", no_top_speed, "case 1"),
         ("speed_cap", no_margin, "case 2"),
@@ -119,3 +176,33 @@ def test_registering_a_layout_first_keeps_the_shipped_ones(monkeypatch):
     mingle.register_layout({"name": "lonely", "size": [2.0, 2.0], "routes": [{"spawn": region, "goal": region}]})
     names = mingle.list_layouts()
     assert "lonely" in names and {"open", "doors", "clutter"} <= set(names)
+
+
+def test_symptoms_reads_a_real_history(tmp_path):
+    """The exercise's reference reads the rows ``mingle.read_run`` returns from a tiny run."""
+    cfg = mingle.config(
+        [
+            "env.layout=open",
+            "env.n_agents=1",
+            "env.num_envs=4",
+            "env.max_steps=20",
+            "train.frames=240",
+            "train.frames_per_batch=80",
+            "train.minibatch_size=40",
+            "train.epochs=1",
+            "log.progress=false",
+            "log.gif=false",
+            "log.tensorboard=false",
+            f"log.dir={tmp_path}",
+            "log.name=tiny",
+        ]
+    )
+    history = mingle.read_run(mingle.train(cfg).run_dir).history
+    assert ex.solution("symptoms")(history) <= {"step too large", "critic not learning"}
+
+
+def test_the_colleagues_run_changes_one_knob():
+    common = ["env.layout=corridor", "seed=0"]
+    recipe = ex.ch08.colleague_recipe(common)
+    assert recipe[: len(common)] == common and len(recipe) == len(common) + 1
+    assert mingle.config(recipe).train.lr < mingle.config(common).train.lr / 100
