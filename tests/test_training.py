@@ -362,3 +362,11 @@ def test_log_eval_episodes_judges_the_final_policy_on_unseen_episodes(tmp_path):
         assert stored[name]["mean_return"] == pytest.approx(expected["mean_return"])
     with pytest.raises(ValueError, match="log.eval_episodes must be an integer >= 0"):
         small("log.eval_episodes=-1")
+
+
+@pytest.mark.parametrize("override", ["train.critic_coeff=0.0", "train.entropy_coeff=0.0"])
+def test_a_loss_term_switched_off_trains_without_it(override, tmp_path):
+    cfg = small("train.frames=320", override, f"log.dir={tmp_path}", "log.gif=false")
+    cfg.log.tensorboard = cfg.log.progress = False
+    row = mingle.train(cfg).history[-1]
+    assert math.isfinite(row["loss_objective"]) and math.isfinite(row["grad_norm"])

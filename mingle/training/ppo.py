@@ -401,7 +401,8 @@ def _update(batch, loss, optim, buffer, train: DictConfig, collector) -> dict[st
     for _ in range(train.epochs):
         for _ in range(train.frames_per_batch // train.minibatch_size):
             parts = loss(buffer.sample())
-            total = parts["loss_objective"] + parts["loss_critic"] + parts["loss_entropy"]
+            # a term whose coefficient is 0 (train.critic_coeff=0, entropy_coeff=0) is left out by TorchRL
+            total = sum(parts[k] for k in ("loss_objective", "loss_critic", "loss_entropy") if k in parts.keys())
             total.backward()
             sums["grad_norm"] += float(torch.nn.utils.clip_grad_norm_(loss.parameters(), train.max_grad_norm))
             optim.step()
