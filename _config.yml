@@ -4,7 +4,7 @@ author: The Mingle authors
 copyright: "2026"
 logo: ""
 only_build_toc_files: true
-exclude_patterns: [".venv/*", "_build/*", "runs/*", "notebooks/*.md", "**/.ipynb_checkpoints", "**/.pytest_cache", ".pytest_cache/*", "README.md", "tests/*", "benchmarks/*", "mingle/*"]
+exclude_patterns: [".venv/*", "_build/*", "runs/*", "notebooks/*.md", "**/.ipynb_checkpoints", "**/.pytest_cache", ".pytest_cache/*", "README.md", "tests/*", "benchmarks/*", "mingle/*", "book/compute_table.md"]
 
 # The one place the repository's address is set: the launch buttons read it, and a
 # test checks that every chapter's Colab install cell uses it.

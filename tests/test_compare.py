@@ -273,3 +273,10 @@ def test_compute_rows_are_the_wall_times_the_results_file_records():
         assert row["frames_per_run"] == results["frames_per_run"] and row["seeds"] == len(minutes)
     table = compute_table(["time_to_competence"]).splitlines()
     assert len(table) == 2 + len(rows) and f"{min(minutes):.1f}" in table[-1]
+
+
+def test_the_books_compute_table_is_up_to_date():
+    spec = importlib.util.spec_from_file_location("compute_table", BENCHMARKS.parent / "tools" / "compute_table.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    assert tool.OUT.read_text() == tool.render(), "run `python tools/compute_table.py`"
