@@ -102,9 +102,7 @@ def test_every_student_and_exercise_gets_a_row(graded):
     got = rows(out)
     assert list(got[0]) == ["student", "notebook", "exercise", "status", "message"]
     students = ["alice", "bob", "carol", "dave", "eve"]
-    assert [(r["student"], r["exercise"]) for r in got] == [
-        (s, e) for s in students for e in chapter_exercises()[2]
-    ]
+    assert [(r["student"], r["exercise"]) for r in got] == [(s, e) for s in students for e in chapter_exercises()[2]]
     # the made-up notebooks hold only the first two of chapter 2's exercises: the rest are missing
     assert {r["status"] for r in got if r["exercise"] == "step_outcome"} == {"missing"}
     assert {r["notebook"] for r in got} == {CH2, "carol.ipynb"}
