@@ -7,7 +7,7 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
-from .sweeps import benchmark_results, read_run
+from .sweeps import benchmark_results, read_run, results_folder
 
 METRICS = ("success_rate", "collision_free_rate")  # episode-level 0/1 outcomes: Wilson applies
 ACTIONS = ("sampled", "mode")
@@ -106,11 +106,8 @@ def compute_rows(names: list[str] | None = None) -> list[dict]:
     the format of ``benchmarks/compare.py``) and arm, the seeds, the frames per run and the
     wall minutes per run (fewest and most over seeds), with the machine and the command.
     ``names``: which files (default: every comparison shipped)."""
-    from importlib import resources
-
-    folder = Path(str(resources.files("mingle").joinpath("results")))
     if names is None:
-        names = sorted(p.stem for p in folder.glob("*.json"))
+        names = sorted(p.stem for p in results_folder().glob("*.json"))
     rows = []
     for name in names:
         results = benchmark_results(name)

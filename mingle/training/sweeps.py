@@ -163,10 +163,15 @@ def compact(history: list[dict]) -> list[dict]:
     return [{k: round(float(r[k]), 4) for k in CURVE_KEYS if k in r} for r in history]
 
 
+def results_folder() -> Path:
+    """Where the kit's measured results live (``mingle/results``, shipped with the package)."""
+    return Path(str(resources.files("mingle").joinpath("results")))
+
+
 def benchmark_results(name: str) -> dict:
     """Measured results shipped with the kit (``mingle/results/<name>.json``), written by
     the scripts in ``benchmarks/``: e.g. ``"shaping_corridor"``, ``"curriculum_doors"``."""
-    folder = Path(str(resources.files("mingle").joinpath("results")))
+    folder = results_folder()
     path = folder / f"{name}.json"
     if not path.is_file():
         names = sorted(p.stem for p in folder.glob("*.json"))
