@@ -1,0 +1,33 @@
+"""Tuning the default configuration on ``doors`` with 4 robots: one seed per setting, 3M frames,
+judged on 500 unseen episodes, to pick what the 5-seed time-to-competence run then measures.
+
+Why these knobs: the default runs (``time_to_competence``, seeds 0 and 1) end with success still
+rising, an approximate KL of 0.003 per iteration and a clip fraction of 0.02. PPO moves the policy
+far less per batch than its clip range allows (a clip fraction of 0.1-0.2 is usual), so the first
+suspects are the step size and the number of gradient steps per batch, which cost little or no
+extra wall time; entropy is next, since the policy's mode idles where sampled actions move.
+
+A single seed per setting cannot separate settings closer than the seed spread (about 0.1 in
+sampled success between seeds 0 and 1 of the default); it ranks candidates, and the chosen one is
+then run on 5 seeds. Writes ``mingle/results/tuning_doors.json`` and
+``benchmarks/results/tuning_doors.png``::
+
+    python benchmarks/tuning_doors.py --seeds 1 --frames 3000000 --episodes 500 --threads 1 --runs benchmarks/checkpoints
+"""
+
+from __future__ import annotations
+
+from compare import cli
+
+ARMS = {
+    "default": [],
+    "lr_1e-3": ["train.lr=1e-3"],
+    "lr_1e-3_decay": ["train.lr=1e-3", "train.lr_final=1e-4"],
+    "minibatch_2000": ["train.minibatch_size=2000"],
+    "epochs_10": ["train.epochs=10"],
+    "lr_1e-3_minibatch_3000": ["train.lr=1e-3", "train.minibatch_size=3000"],
+    "lr_1e-3_entropy_3e-3": ["train.lr=1e-3", "train.entropy_coeff=3e-3"],
+}
+
+if __name__ == "__main__":
+    cli("tuning_doors", ARMS, compare=("default", "lr_1e-3"), seeds=1, frames=3_000_000, description=__doc__.splitlines()[0])
