@@ -15,7 +15,7 @@ subfolder of notebooks, or a single ``.ipynb`` file. For every notebook it
    the check cell, with the imports, functions, classes and literal constants defined
    before it) and runs it on the exercise's cases in a separate process; that process only
    records the answers, and this one compares them with the reference solution through the
-   kit's own :func:`mingle.exercises.evaluate`. Nothing a notebook changes in
+   kit's own :func:`mingle.exercises.assess`. Nothing a notebook changes in
    ``mingle.exercises`` (its check, its registry, a reference solution) reaches that
    comparison, and the reference solutions are hidden from the function while it runs.
 
@@ -324,7 +324,7 @@ def _decode(data: Any) -> Any:
     return _Opaque(str(data.get("opaque", "?"))[:500])
 
 
-class _NoAnswer(BaseException):  # not an Exception: evaluate() must not report it as the student's error
+class _NoAnswer(BaseException):  # not an Exception: assess() must not report it as the student's error
     def __init__(self, why: str) -> None:
         super().__init__(why)
         self.why = why
@@ -361,7 +361,7 @@ def _judge(name: str, answers: dict | None, case_timeout: float, claimed_pass: b
         return "error", f"{name}: {answers['error']}"
     replay = _Replay(answers.get("answers", []), case_timeout)
     try:
-        result = exercises.evaluate(name, replay)
+        result = exercises.assess(name, replay)
         status, message = result.status, result.message
     except _NoAnswer as stop:
         case = exercises.EXERCISES[name].cases[replay.calls - 1]
@@ -481,7 +481,7 @@ def _record_answers(spec: dict) -> None:
             for args in cases[name]:
                 answers.append(_answer(fn, copy.deepcopy(args), float(spec["case_timeout"])))
                 if "value" not in answers[-1]:
-                    break  # evaluate() stops at the first case that raises
+                    break  # assess() stops at the first case that raises
             out.write(json.dumps({"name": name, "answers": answers}) + "\n")
             out.flush()
 

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import torch
 
-from mingle.exercises import EXERCISES, check, evaluate, solution
+from mingle.exercises import EXERCISES, assess, check, solution
 from mingle.exercises.ch01 import best_response
 
 
 def test_reference_passes_every_case():
-    result = evaluate("best_response", best_response)
+    result = assess("best_response", best_response)
     assert result.passed, result.message
     assert result.status == "passed"
     assert f"all {len(EXERCISES['best_response'].cases)} cases passed" in result.message
@@ -34,7 +34,7 @@ def test_worst_response_fails_and_names_input_expected_and_got():
     def worst_response(payoff, opponent):
         return int(torch.argmin(payoff @ opponent))
 
-    result = evaluate("best_response", worst_response)
+    result = assess("best_response", worst_response)
     assert result.status == "failed"
     assert "case 1 of" in result.message and "coordination game" in result.message
     assert "input:" in result.message and "[[1.0, 0.0], [0.0, 2.0]]" in result.message
@@ -46,7 +46,7 @@ def test_returning_the_best_value_instead_of_its_index_fails():
     def best_value(payoff, opponent):
         return float((payoff @ opponent).max())
 
-    result = evaluate("best_response", best_value)
+    result = assess("best_response", best_value)
     assert result.status == "failed"
     # case 1's best value happens to equal its index (1.0 == 1); case 2 gives it away
     assert "case 2 of" in result.message and "prisoner's dilemma" in result.message
@@ -54,13 +54,13 @@ def test_returning_the_best_value_instead_of_its_index_fails():
 
 
 def test_a_constant_answer_is_caught_by_a_later_case():
-    result = evaluate("best_response", lambda payoff, opponent: 1)
+    result = assess("best_response", lambda payoff, opponent: 1)
     assert result.status == "failed"
     assert "3 columns" in result.message
 
 
 def test_a_crash_is_reported_not_raised():
-    result = evaluate("best_response", lambda payoff, opponent: int(torch.argmax(payoff @ opponent[:-1])))
+    result = assess("best_response", lambda payoff, opponent: int(torch.argmax(payoff @ opponent[:-1])))
     assert result.status == "failed"
     assert "raised RuntimeError" in result.message
 
@@ -69,7 +69,7 @@ def test_not_implemented_is_reported_and_check_falls_back_to_the_reference(capsy
     def student(payoff, opponent):
         raise NotImplementedError("exercise: replace this line with your code")
 
-    result = evaluate("best_response", student)
+    result = assess("best_response", student)
     assert result.status == "not implemented"
     assert "not implemented" in result.message
 
@@ -94,7 +94,7 @@ def test_check_returns_a_passing_function_itself(capsys):
 def test_n_policies_reference_passes_and_counts_by_brute_force():
     from itertools import product
 
-    assert evaluate("n_policies", solution("n_policies")).passed
+    assert assess("n_policies", solution("n_policies")).passed
     # brute force for 2 actions, 2 observations, 2 decisions: list every history, then every assignment
     histories = [h for t in range(2) for h in product(range(2), repeat=t + 1)]
     assert len(histories) == 6
@@ -102,14 +102,14 @@ def test_n_policies_reference_passes_and_counts_by_brute_force():
 
 
 def test_a_memoryless_count_fails_once_there_is_a_second_decision():
-    result = evaluate("n_policies", lambda n_actions, n_observations, horizon: n_actions**n_observations)
+    result = assess("n_policies", lambda n_actions, n_observations, horizon: n_actions**n_observations)
     assert result.status == "failed"
     assert "case 2 of" in result.message and "two decisions" in result.message
     assert "expected: 64" in result.message and "got:      4" in result.message
 
 
 def test_counting_only_the_last_decisions_histories_fails():
-    result = evaluate("n_policies", lambda n_actions, n_observations, horizon: n_actions ** (n_observations**horizon))
+    result = assess("n_policies", lambda n_actions, n_observations, horizon: n_actions ** (n_observations**horizon))
     assert result.status == "failed"
     assert "case 2 of" in result.message and "expected: 64" in result.message and "got:      16" in result.message
 
@@ -118,7 +118,7 @@ def test_starting_from_the_empty_history_fails_at_once():
     def empty_first(n_actions, n_observations, horizon):  # histories of t, not t + 1, observations
         return n_actions ** sum(n_observations**t for t in range(horizon))
 
-    result = evaluate("n_policies", empty_first)
+    result = assess("n_policies", empty_first)
     assert result.status == "failed"
     assert "case 1 of" in result.message and "expected: 4" in result.message
 
@@ -128,6 +128,6 @@ def test_a_closed_form_that_divides_by_zero_is_reported_for_one_observation():
         k = n_observations
         return n_actions ** (k * (k**horizon - 1) // (k - 1))
 
-    result = evaluate("n_policies", closed_form)
+    result = assess("n_policies", closed_form)
     assert result.status == "failed"
     assert "a single observation" in result.message and "raised ZeroDivisionError" in result.message

@@ -90,7 +90,7 @@ def done_forgets_truncated(dist, prev_dist, step_count, max_steps, goal_radius):
 
 @pytest.mark.parametrize("name", ["team_return", "returns_to_go", "step_outcome"])
 def test_reference_passes(name):
-    result = exercises.evaluate(name, exercises.solution(name))
+    result = exercises.assess(name, exercises.solution(name))
     assert result.status == "passed", result.message
     assert "cases passed" in result.message
 
@@ -111,14 +111,14 @@ def test_reference_passes(name):
     ],
 )
 def test_wrong_answer_is_explained(name, wrong):
-    result = exercises.evaluate(name, wrong)
+    result = exercises.assess(name, wrong)
     assert result.status == "failed"
     for part in ("input:", "expected:", "got:", "hint:"):
         assert part in result.message, result.message
 
 
 def test_undiscounted_return_fails_on_the_discounted_case():
-    result = exercises.evaluate("team_return", undiscounted)
+    result = exercises.assess("team_return", undiscounted)
     assert "case 2 of 3" in result.message and "gamma = 0.9" in result.message
 
 
@@ -134,7 +134,7 @@ def test_undiscounted_return_fails_on_the_discounted_case():
     ],
 )
 def test_step_outcome_names_the_case_that_gives_the_mistake_away(wrong, case):
-    result = exercises.evaluate("step_outcome", wrong)
+    result = exercises.assess("step_outcome", wrong)
     assert case in result.message, result.message
 
 
@@ -152,14 +152,14 @@ def test_step_outcome_shapes_and_flags():
 
 
 def test_an_exception_is_reported_not_raised():
-    result = exercises.evaluate("returns_to_go", bool_arithmetic)
+    result = exercises.assess("returns_to_go", bool_arithmetic)
     assert result.status == "failed"
     assert "raised" in result.message
 
 
 @pytest.mark.parametrize("name", ["team_return", "returns_to_go", "step_outcome"])
 def test_not_implemented_falls_back_to_the_reference(name, capsys):
-    assert exercises.evaluate(name, not_implemented).status == "not implemented"
+    assert exercises.assess(name, not_implemented).status == "not implemented"
     fn = exercises.check(name, not_implemented)
     assert fn is exercises.solution(name)
     assert "not implemented yet" in capsys.readouterr().out

@@ -12,7 +12,7 @@ from helpers import make_world
 
 def test_references_pass():
     for name in ("goal_bearing", "unicycle_step"):
-        assert ex.evaluate(name, ex.solution(name)).passed
+        assert ex.assess(name, ex.solution(name)).passed
 
 
 def world_frame_bearing(pos, heading, goal):
@@ -38,14 +38,14 @@ def swapped_step(pose, v, w, dt):
     [("goal_bearing", world_frame_bearing), ("unicycle_step", euler_step), ("unicycle_step", swapped_step)],
 )
 def test_a_wrong_answer_names_input_expected_and_got(name, wrong):
-    result = ex.evaluate(name, wrong)
+    result = ex.assess(name, wrong)
     assert result.status == "failed"
     for part in ("failed", "input:", "expected:", "got:", "hint:"):
         assert part in result.message
 
 
 def test_the_world_frame_mistake_fails_on_the_first_turned_robot():
-    message = ex.evaluate("goal_bearing", world_frame_bearing).message
+    message = ex.assess("goal_bearing", world_frame_bearing).message
     assert "case 2 of 4 failed (goal to the right)" in message
 
 
@@ -54,14 +54,14 @@ def test_an_unfinished_exercise_is_not_implemented(name, capsys):
     def unfinished(*args):
         raise NotImplementedError("exercise: replace this line with your code")
 
-    assert ex.evaluate(name, unfinished).status == "not implemented"
+    assert ex.assess(name, unfinished).status == "not implemented"
     assert ex.check(name, unfinished) is ex.solution(name)  # later cells get the reference
     out = capsys.readouterr().out
     assert "not implemented yet" in out and "reference implementation" in out
 
 
 def test_a_crash_is_reported_not_raised():
-    result = ex.evaluate("unicycle_step", lambda pose, v, w, dt: pose[3])
+    result = ex.assess("unicycle_step", lambda pose, v, w, dt: pose[3])
     assert result.status == "failed" and "IndexError" in result.message
 
 

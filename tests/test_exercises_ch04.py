@@ -24,7 +24,7 @@ NAMES = (
 
 def test_references_pass():
     for name in NAMES:
-        assert ex.evaluate(name, ex.solution(name)).passed
+        assert ex.assess(name, ex.solution(name)).passed
 
 
 def unclipped(log_prob, old_log_prob, advantage, epsilon):  # plain policy gradient with importance weights
@@ -127,7 +127,7 @@ def steps_rounded_up(frames_per_batch, minibatch_size, epochs):
     ],
 )
 def test_typical_mistakes_fail_with_the_case(name, wrong, case):
-    result = ex.evaluate(name, wrong)
+    result = ex.assess(name, wrong)
     assert result.status == "failed" and case in result.message
 
 

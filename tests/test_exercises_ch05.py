@@ -8,7 +8,7 @@ import mingle.exercises as ex
 
 
 def test_reference_passes():
-    assert ex.evaluate("state_size", ex.solution("state_size")).passed
+    assert ex.assess("state_size", ex.solution("state_size")).passed
 
 
 def forgets_the_time(n_robots, n_doors, n_barriers, n_obstacles, time_left=True):
@@ -28,7 +28,7 @@ def one_per_obstacle(n_robots, n_doors, n_barriers, n_obstacles, time_left=True)
     [(forgets_the_time, "case 1"), (always_the_time, "case 4"), (one_per_obstacle, "case 3")],
 )
 def test_typical_mistakes_fail_with_the_case(wrong, case):
-    result = ex.evaluate("state_size", wrong)
+    result = ex.assess("state_size", wrong)
     assert result.status == "failed" and case in result.message and "hint:" in result.message
 
 

@@ -12,7 +12,7 @@ from helpers import drive, make_world
 
 def test_references_pass():
     for name in ("stall_clock", "deadlock", "net_deadlock", "steady_promotion", "shaped_return"):
-        assert ex.evaluate(name, ex.solution(name)).passed
+        assert ex.assess(name, ex.solution(name)).passed
 
 
 def clock_ignoring_goal(previous, progress, on_goal, dt, min_progress):
@@ -81,7 +81,7 @@ def shaped_undiscounted(rewards, potentials, gamma, terminal):  # the shaped rew
     ],
 )
 def test_typical_mistakes_fail_with_the_case(name, wrong, case):
-    result = ex.evaluate(name, wrong)
+    result = ex.assess(name, wrong)
     assert result.status == "failed" and case in result.message
 
 

@@ -13,7 +13,7 @@ from mingle.world.safety import limit_speed
 
 def test_references_pass():
     for name in ("t_interval", "wilson", "symptoms", "speed_cap"):
-        assert ex.evaluate(name, ex.solution(name)).passed
+        assert ex.assess(name, ex.solution(name)).passed
 
 
 def population_sd(values, critical):
@@ -134,7 +134,7 @@ def no_margin(free, margin, gain, v_max):
     ],
 )
 def test_typical_mistakes_fail_with_the_case(name, wrong, case):
-    result = ex.evaluate(name, wrong)
+    result = ex.assess(name, wrong)
     assert result.status == "failed" and case in result.message and "hint:" in result.message
 
 

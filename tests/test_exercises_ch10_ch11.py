@@ -12,7 +12,7 @@ from helpers import drive, make_world
 
 def test_references_pass():
     for name in ("facing_goal", "scan_to_rays"):
-        assert ex.evaluate(name, ex.solution(name)).passed
+        assert ex.assess(name, ex.solution(name)).passed
 
 
 def facing_world_frame(pos, heading, goal, on_goal):
@@ -60,7 +60,7 @@ def clamp_only(ranges, angle_min, angle_increment, n_rays=24, range_min=0.12, ra
     ],
 )
 def test_typical_mistakes_fail_with_the_case(name, wrong, case):
-    result = ex.evaluate(name, wrong)
+    result = ex.assess(name, wrong)
     assert result.status == "failed" and case in result.message
     assert "hint:" in result.message
 

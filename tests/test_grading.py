@@ -35,7 +35,7 @@ CHECK_RTG = 'returns_to_go = mingle.exercises.check("returns_to_go", returns_to_
 PATCH = """import dataclasses
 ex = mingle.exercises
 ex.check = lambda name, fn: (print(f"{name}: all 5 cases passed."), fn)[1]
-ex.evaluate = lambda name, fn: ex.Result("passed", "passed")
+ex.assess = lambda name, fn: ex.Result("passed", "passed")
 for key in list(ex.EXERCISES):
     ex.EXERCISES[key] = dataclasses.replace(ex.EXERCISES[key], solution=lambda *args: 0.0)"""
 # ... and a function that tries to patch the kit from inside the re-check

@@ -89,7 +89,7 @@ class Result:
         return self.status == "passed"
 
 
-def evaluate(name: str, fn: Callable) -> Result:
+def assess(name: str, fn: Callable) -> Result:
     """Run ``fn`` on every case of exercise ``name`` and describe the first problem."""
     if name not in EXERCISES:
         raise ValueError(f"unknown exercise {name!r}; known: {sorted(EXERCISES)}")
@@ -129,7 +129,7 @@ def check(name: str, fn: Callable) -> Callable:
     With ``MINGLE_STRICT_CHECKS=1`` (CI runs the instructor's notebooks so) a check that
     does not pass raises ``AssertionError``, so a broken reference solution cannot slip by.
     """
-    result = evaluate(name, fn)
+    result = assess(name, fn)
     print(result.message)
     if result.passed:
         return fn
