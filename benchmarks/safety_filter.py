@@ -4,7 +4,7 @@ Evaluation only, no training: the scripted ``go_to_goal`` team and the shipped `
 team (its mode and its samples) on ``doors`` with 4 robots, each with ``safety_filter`` off
 and on, on the same unseen episodes (seeds from ``--seed`` on). Prints a table with 95%
 bootstrap intervals over episodes and writes it, with the command and versions, to
-``--out`` (default ``benchmarks/results/safety_filter.json``).
+``--out`` (default ``mingle/results/safety_filter.json``, where ``mingle.benchmark_results`` finds it).
 
     python benchmarks/safety_filter.py                          # 200 episodes per arm
     python benchmarks/safety_filter.py --episodes 100 --threads 1
@@ -71,7 +71,9 @@ def main() -> None:
     parser.add_argument("--margin", type=float, default=0.1, help="safety_margin (m)")
     parser.add_argument("--gain", type=float, default=2.0, help="safety_gain (1/s)")
     parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--out", default=str(Path(__file__).parent / "results" / "safety_filter.json"))
+    parser.add_argument(
+        "--out", default=str(Path(__file__).resolve().parents[1] / "mingle" / "results" / "safety_filter.json")
+    )
     args = parser.parse_args()
     if args.episodes < 2:
         parser.error("--episodes must be at least 2 (intervals need two values)")

@@ -36,6 +36,7 @@ COMMON = [
     "env.num_envs=100",
     "train.frames_per_batch=30000",
     "train.minibatch_size=3000",
+    "train.lr=3e-4",  # the step size the published runs used
     "log.gif=false",
     "log.tensorboard=false",
     "log.progress=false",

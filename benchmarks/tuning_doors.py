@@ -6,6 +6,10 @@ rising, an approximate KL of 0.003 per iteration and a clip fraction of 0.02. PP
 far less per batch than its clip range allows (a clip fraction of 0.1-0.2 is usual), so the first
 suspects are the step size and the number of gradient steps per batch, which cost little or no
 extra wall time; entropy is next, since the policy's mode idles where sampled actions move.
+Larger steps (``lr_2e-3``, ``lr_3e-3_decay``) replaced two gradient-step settings once
+``lr_1e-3`` had more than doubled the default's training success with its clip fraction still
+near 0.05; a smaller entropy bonus (``lr_2e-3_entropy_3e-3``) replaced two more once ``lr_2e-3``
+led ``lr_1e-3`` at every point of training and the decaying step size trailed it.
 
 A single seed per setting cannot separate settings closer than the seed spread (about 0.1 in
 sampled success between seeds 0 and 1 of the default); it ranks candidates, and the chosen one is
@@ -23,11 +27,17 @@ ARMS = {
     "default": [],
     "lr_1e-3": ["train.lr=1e-3"],
     "lr_1e-3_decay": ["train.lr=1e-3", "train.lr_final=1e-4"],
-    "minibatch_2000": ["train.minibatch_size=2000"],
-    "epochs_10": ["train.epochs=10"],
-    "lr_1e-3_minibatch_3000": ["train.lr=1e-3", "train.minibatch_size=3000"],
-    "lr_1e-3_entropy_3e-3": ["train.lr=1e-3", "train.entropy_coeff=3e-3"],
+    "lr_2e-3": ["train.lr=2e-3"],
+    "lr_3e-3_decay": ["train.lr=3e-3", "train.lr_final=3e-4"],
+    "lr_2e-3_entropy_3e-3": ["train.lr=2e-3", "train.entropy_coeff=3e-3"],
 }
 
 if __name__ == "__main__":
-    cli("tuning_doors", ARMS, compare=("default", "lr_1e-3"), seeds=1, frames=3_000_000, description=__doc__.splitlines()[0])
+    cli(
+        "tuning_doors",
+        ARMS,
+        compare=("default", "lr_1e-3"),
+        seeds=1,
+        frames=3_000_000,
+        description=__doc__.splitlines()[0],
+    )

@@ -211,6 +211,12 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("student-copies", help="write the chapters with their solutions removed")
     p.add_argument("outdir")
     p.add_argument("--source", default="notebooks", help="folder of the instructor's .ipynb files")
+    p.add_argument(
+        "--answers",
+        choices=["fold", "cut"],
+        default="fold",
+        help="prose answers of unchecked exercises: fold (closed self-check toggles) or cut (default: fold)",
+    )
     p = sub.add_parser("grade", help="grade students' notebooks: run each, re-check every exercise in a clean process")
     p.add_argument("submissions", help="a folder with one subfolder or .ipynb file per student (never written to)")
     p.add_argument("--out", default="grades.csv", help="the grades CSV; <stem>_summary.csv goes beside it")
@@ -231,7 +237,7 @@ def main(argv: list[str] | None = None) -> int:
         elif args.command == "student-copies":
             from .students import write_student_copies
 
-            for path in write_student_copies(args.source, args.outdir):
+            for path in write_student_copies(args.source, args.outdir, answers=args.answers):
                 print(path)
         elif args.command == "train":
             train_command(args)

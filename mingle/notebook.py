@@ -60,3 +60,15 @@ def versions() -> str:
     else:
         gpu = "no GPU found; chapters train on the CPU (the book's timings are for 2 CPU cores)"
     return f"{line}\n{gpu}"
+
+
+def glue(name: str, value: float) -> float:
+    """Hand a number a cell computed to the book's prose (``{glue:text}`name:.2f``` in the
+    markdown, myst-nb's glue) and return it. Outside a book build (Colab, Jupyter) myst-nb may
+    be missing: the number is then only returned, and the cell's printout is where to read it."""
+    try:
+        from myst_nb import glue as _glue
+    except ImportError:
+        return value
+    _glue(name, value, display=False)
+    return value

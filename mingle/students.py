@@ -6,8 +6,15 @@ then reports "not implemented yet" and falls back to the reference implementatio
 The book folds such a cell away behind a "Show solution" toggle (the cell tag
 ``hide-input`` and myst-nb's ``code_prompt_show``/``code_prompt_hide``); a student copy drops
 that tag and those prompts, since the cell is then the learner's to fill in.
-In a markdown cell, every ``{solution}`` directive block (colon or backtick fence) is cut
-out; a cell left empty is dropped.
+
+In a markdown cell, what happens to a ``{solution}`` directive block (colon or backtick
+fence) depends on its exercise. An exercise is *checked* when a code cell holding
+``# BEGIN SOLUTION`` comes after its ``{exercise}`` directive and before the next one; the
+prose solution of a checked exercise gives the code away, so it is always cut out. The
+prose solution of an unchecked (conceptual) exercise becomes a self-check answer: an HTML
+``<details>`` toggle, closed by default, which Jupyter, JupyterLab and Colab all render,
+with the markdown body (maths included) inside and the directive's option lines dropped.
+The instructor's switch ``answers="cut"`` cuts those too. A cell left empty is dropped.
 """
 
 from __future__ import annotations
@@ -19,7 +26,14 @@ from pathlib import Path
 BEGIN, END = "# BEGIN SOLUTION", "# END SOLUTION"
 SOLUTION_TAG = "hide-input"
 SOLUTION_PROMPTS = {"code_prompt_show": "Show solution", "code_prompt_hide": "Hide solution"}
-_SOLUTION_BLOCK = re.compile(r"^(?P<fence>:::+|```+)\s*\{solution\}.*?^(?P=fence)[ \t]*$\n?", re.MULTILINE | re.DOTALL)
+ANSWERS = ("fold", "cut")
+_SOLUTION_BLOCK = re.compile(
+    r"^(?P<fence>:::+|```+)\s*\{solution\}[ \t]*(?P<label>[^\n]*?)[ \t]*\n(?P<body>.*?)^(?P=fence)[ \t]*$\n?",
+    re.MULTILINE | re.DOTALL,
+)
+_EXERCISE_START = re.compile(r"^(?P<fence>:::+|```+)\s*\{exercise\}", re.MULTILINE)
+_LABEL = re.compile(r"^:label:[ \t]*(?P<label>\S+)", re.MULTILINE)
+_OPTION = re.compile(r"^:[\w-]+:")
 
 
 def strip_code(source: str) -> str:
@@ -44,13 +58,36 @@ def strip_code(source: str) -> str:
     return "\n".join(out)
 
 
-def student_notebook(nb: dict) -> dict:
-    """A student copy of a notebook (as the ``.ipynb`` JSON dict)."""
+def checked_exercises(nb: dict) -> set[str]:
+    """Labels of the exercises answered in code: a ``# BEGIN SOLUTION`` cell follows their directive."""
+    checked, current = set(), None
+    for cell in nb["cells"]:
+        source = _text(cell)
+        if cell["cell_type"] == "markdown":
+            for start in _EXERCISE_START.finditer(source):
+                # the label is an option line of the directive, before its first blank line
+                head = source[start.end() :].split("\n\n", 1)[0]
+                label = _LABEL.search(head)
+                current = label["label"] if label else None
+        elif cell["cell_type"] == "code" and BEGIN in source and current is not None:
+            checked.add(current)
+    return checked
+
+
+def student_notebook(nb: dict, answers: str = "fold") -> dict:
+    """A student copy of a notebook (as the ``.ipynb`` JSON dict).
+
+    ``answers="fold"`` (the default) keeps the prose solutions of unchecked exercises as
+    closed self-check answers; ``"cut"`` removes every solution block. Code solutions are
+    replaced either way.
+    """
+    _check_answers(answers)
+    checked = checked_exercises(nb) if answers == "fold" else set()
     cells = []
     for cell in nb["cells"]:
-        source = "".join(cell["source"]) if isinstance(cell["source"], list) else cell["source"]
+        source = _text(cell)
         if cell["cell_type"] == "markdown" and "{solution}" in source:
-            source = _SOLUTION_BLOCK.sub("", source).strip("\n")
+            source = _SOLUTION_BLOCK.sub(lambda m: _answer(m, answers, checked), source).strip("\n")
             if not source.strip():
                 continue
             cell = {**cell, "source": source}
@@ -59,6 +96,40 @@ def student_notebook(nb: dict) -> dict:
             cell = {**cell, "source": strip_code(source), "outputs": [], "execution_count": None, "metadata": metadata}
         cells.append(cell)
     return {**nb, "cells": cells}
+
+
+def _text(cell: dict) -> str:
+    source = cell["source"]
+    return "".join(source) if isinstance(source, list) else source
+
+
+def _check_answers(answers: str) -> None:
+    if answers not in ANSWERS:
+        raise ValueError(f"answers must be one of {', '.join(map(repr, ANSWERS))}, not {answers!r}")
+
+
+def _answer(match: re.Match, answers: str, checked: set[str]) -> str:
+    """What replaces one ``{solution}`` block: nothing, or a closed ``<details>`` toggle."""
+    label = match["label"]
+    if answers == "cut" or label in checked:
+        return ""
+    lines = match["body"].splitlines()
+    if lines and lines[0].strip() == "---":  # options as a YAML block
+        end = next((i for i, line in enumerate(lines[1:], 1) if line.strip() == "---"), 0)
+        lines = lines[end + 1 :]
+    while lines and _OPTION.match(lines[0]):
+        lines.pop(0)
+    body = "\n".join(lines).strip("\n")
+    summary = f"Self-check answer ({label})" if label else "Self-check answer"
+    # blank lines around the body, so that markdown and $maths$ inside still render; the
+    # one after </details> ends the HTML block before any text that follows
+    text = f"<details>\n<summary>{summary}</summary>\n\n{body}\n\n</details>\n"
+    before, after = match.string[: match.start()], match.string[match.end() :]
+    if before and not before.endswith("\n\n"):
+        text = "\n" + text
+    if after and not after.startswith("\n"):
+        text += "\n"
+    return text
 
 
 def _unfolded(metadata: dict) -> dict:
@@ -77,8 +148,13 @@ def _unfolded(metadata: dict) -> dict:
     return out
 
 
-def write_student_copies(source_dir: str | Path, out_dir: str | Path) -> list[Path]:
-    """Write a student copy of every ``.ipynb`` in ``source_dir`` to ``out_dir``."""
+def write_student_copies(source_dir: str | Path, out_dir: str | Path, answers: str = "fold") -> list[Path]:
+    """Write a student copy of every ``.ipynb`` in ``source_dir`` to ``out_dir``.
+
+    ``answers``: ``"fold"`` keeps the prose answers of unchecked exercises as closed
+    self-check toggles, ``"cut"`` removes every solution block (see the module docstring).
+    """
+    _check_answers(answers)
     source_dir, out_dir = Path(source_dir), Path(out_dir)
     notebooks = sorted(source_dir.glob("*.ipynb"))
     if not notebooks:
@@ -86,7 +162,7 @@ def write_student_copies(source_dir: str | Path, out_dir: str | Path) -> list[Pa
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for path in notebooks:
-        nb = student_notebook(json.loads(path.read_text()))
+        nb = student_notebook(json.loads(path.read_text()), answers=answers)
         target = out_dir / path.name
         target.write_text(json.dumps(nb, indent=1, ensure_ascii=False) + "\n")
         written.append(target)

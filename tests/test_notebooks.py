@@ -115,7 +115,7 @@ def test_student_notebook_drops_solutions_and_keeps_the_rest():
         "nbformat": 4,
         "nbformat_minor": 5,
     }
-    out = student_notebook(nb)
+    out = student_notebook(nb, answers="cut")
     assert [c["cell_type"] for c in out["cells"]] == ["markdown", "markdown", "code"]
     mixed = out["cells"][1]["source"]
     assert "Answer." not in mixed and "Ask." in mixed and mixed.endswith("After.")

@@ -34,11 +34,15 @@ EXECUTE_MODES = ("off", "cache", "force", "auto", "inline")
 
 
 def book_config(execute: str, root: Path = ROOT) -> dict:
-    """``_config.yml`` with ``execute_notebooks`` set to ``execute`` and its relative extension paths made absolute."""
+    """``_config.yml`` with ``execute_notebooks`` set to ``execute`` and its relative extension paths
+    made absolute; with ``"off"``, myst-nb's warnings about glued numbers no cell computed are off."""
     if execute not in EXECUTE_MODES:
         raise ValueError(f"execute must be one of {', '.join(EXECUTE_MODES)}, got {execute!r}")
     config = yaml.safe_load((root / "_config.yml").read_text())
     config.setdefault("execute", {})["execute_notebooks"] = execute
+    if execute == "off":  # unexecuted chapters glue nothing: their {glue} numbers cannot resolve
+        sphinx_config = config.setdefault("sphinx", {}).setdefault("config", {})
+        sphinx_config["suppress_warnings"] = [*sphinx_config.get("suppress_warnings", []), "mystnb.glue"]
     local = config.get("sphinx", {}).get("local_extensions") or {}
     for name, path in local.items():
         local[name] = str((root / path).resolve())

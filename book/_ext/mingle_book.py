@@ -9,6 +9,10 @@
   builder started (sphinx-thebe's ``const THEBE_JS_URL = ...``) twice, once under the
   filename ``None`` and once under ``""``; the second copy throws "Identifier
   'THEBE_JS_URL' has already been declared" in every browser.
+* The ``{result}`` role quotes one number from a shipped results file
+  (``{result}`mappo_vs_ippo:comparison.sampled.difference:+.3f```, see
+  :func:`mingle.training.sweeps.quote`), so a measured number in the prose is read from the file
+  a benchmark script wrote, never typed; a path the file lacks fails the build.
 """
 
 from __future__ import annotations
@@ -72,7 +76,21 @@ def _dedupe_scripts(app, pagename, templatename, context, doctree) -> None:
         context["script_files"][:] = unique_scripts(context["script_files"])
 
 
+def result_role(name, rawtext, text, lineno, inliner, options=None, content=None):
+    """``{result}`<name>:<path>[:<format>]```: the number, as text; an error node if it is not there."""
+    from docutils import nodes
+
+    from mingle.training.sweeps import quote
+
+    try:
+        return [nodes.Text(quote(text))], []
+    except ValueError as exc:
+        message = inliner.reporter.error(str(exc), line=lineno)
+        return [inliner.problematic(rawtext, rawtext, message)], [message]
+
+
 def setup(app) -> dict[str, Any]:
+    app.add_role("result", result_role)
     # after Sphinx's own toctree collector (priority 500) has assigned the book-wide numbers
     app.connect("env-get-updated", _renumber_exercises, priority=900)
     app.connect("html-page-context", _dedupe_scripts, priority=900)

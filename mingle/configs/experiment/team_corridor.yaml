@@ -13,3 +13,4 @@ train:
   frames: 1_200_000
   frames_per_batch: 30_000
   minibatch_size: 3_000
+  lr: 3.0e-4                # the step size benchmarks/mappo_vs_ippo.py was measured with
