@@ -27,12 +27,16 @@ PyTorch's thread pool can make every gradient step several times slower.
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
+import sys
 import tempfile
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import torch
+from compare import git_commit, machine
 from tensordict.nn import NormalParamExtractor, TensorDictModule
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, ReplayBuffer, SamplerWithoutReplacement
@@ -42,6 +46,8 @@ from torchrl.modules import MultiAgentMLP, ProbabilisticActor, TanhNormal
 from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
 import mingle
+
+RESULTS = Path(__file__).resolve().parents[1] / "mingle" / "results" / "parity_navigation.json"
 
 # The tutorial's hyperparameters.
 FRAMES_PER_BATCH = 6_000
@@ -253,6 +259,7 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=2, help="torch.set_num_threads")
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--plot", default=None, metavar="PATH", help="write both reward curves to this PNG")
+    parser.add_argument("--out", default=str(RESULTS), help="where the JSON goes")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     seeds = list(range(args.seeds)) if args.seeds > 1 else [args.seed]
@@ -285,6 +292,27 @@ def main() -> None:
     if args.plot:
         plot(runs, args.plot)
         print(f"reward curves: {args.plot}")
+    record = {
+        "command": " ".join(["python benchmarks/parity_navigation.py", *sys.argv[1:]]),
+        "commit": git_commit(),
+        "machine": machine(),
+        "settings": {k: v for k, v in vars(args).items() if k not in ("out", "plot")},
+        "runs": [
+            {
+                "name": r.name,
+                "seed": r.seed,
+                "final": r.final,
+                "best": max(r.rewards),
+                "wall_s": r.seconds,
+                "rewards": r.rewards,
+            }
+            for r in runs
+        ],
+        "difference": mine_final - ref_final,
+        "wall_ratio": ratio,
+    }
+    Path(args.out).write_text(json.dumps(record, indent=1) + "\n")
+    print(f"wrote {args.out}")
 
 
 if __name__ == "__main__":

@@ -6,17 +6,27 @@ background load hits both alike; the best round of each is reported with the rat
 
     python benchmarks/throughput.py                 # 4 robots, 600 environments
     python benchmarks/throughput.py --num-envs 64 --rounds 2
+
+Writes ``mingle/results/throughput.json`` (``--out``): the command, the commit, the machine
+and, per world, the best agent-steps/s and its ratio to ``navigation``. Time it alone: another
+job on the cores lowers every figure, the ratios less.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import sys
 import time
+from pathlib import Path
 
 import torch
 import vmas
+from compare import git_commit, machine
 
 import mingle
+
+RESULTS = Path(__file__).resolve().parents[1] / "mingle" / "results" / "throughput.json"
 
 
 def build(scenario, n_agents: int, num_envs: int, device: str, **kwargs):
@@ -52,6 +62,7 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--layouts", nargs="*", default=None)
+    parser.add_argument("--out", default=str(RESULTS), help="where the JSON goes")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
 
@@ -69,6 +80,15 @@ def main() -> None:
     print(f"{'world':<20} {'agent-steps/s':>14} {'x navigation':>13}")
     for name, rate in best.items():
         print(f"{name:<20} {rate:>14,.0f} {rate / base:>13.2f}")
+    record = {
+        "command": " ".join(["python benchmarks/throughput.py", *sys.argv[1:]]),
+        "commit": git_commit(),
+        "machine": machine(),
+        "settings": {k: v for k, v in vars(args).items() if k != "out"},
+        "worlds": [{"world": n, "agent_steps_per_s": r, "ratio": r / base} for n, r in best.items()],
+    }
+    Path(args.out).write_text(json.dumps(record, indent=1) + "\n")
+    print(f"wrote {args.out}")
 
 
 if __name__ == "__main__":

@@ -1,11 +1,15 @@
 """What the fixed learning signal buys: ``doors``, 4 robots, the default configuration from
 scratch, with the fixes and without, the same seeds and frames, judged on unseen episodes.
 
-The arms differ only in the signal: ``fixed`` is today's default (the horizon as truncation
-with GAE bootstrapping there, the time left in the critic's state, ``progress`` potential-based
-for gamma plus the named ``distance`` cost); ``original`` restores the kit's earlier signal by
-options (horizon as terminal, no time in the state, ``progress = 10 (d_prev - d)``), which
-``tests/test_original_signal.py`` checks bit for bit against the earlier kit. The goal, on the
+``tuned`` is today's default configuration: the fixed signal with the step size and entropy
+bonus that ``benchmarks/tuning_doors.py`` chose (``train.lr=2e-3``, ``train.entropy_coeff=3e-3``).
+``fixed`` and ``original`` keep the earlier step size and entropy bonus (``UNTUNED``) and differ
+only in the signal: ``fixed`` has the horizon as truncation with GAE bootstrapping there, the
+time left in the critic's state, ``progress`` potential-based for gamma plus the named
+``distance`` cost; ``original`` restores the kit's earlier signal by options (horizon as
+terminal, no time in the state, ``progress = 10 (d_prev - d)``), which
+``tests/test_original_signal.py`` checks bit for bit against the earlier kit. ``tuned`` against
+``fixed`` measures the tuning, ``fixed`` against ``original`` the signal. The goal, on the
 mean over seeds: success >= 0.9 sampled and >= 0.8 by the mode, collision-free >= 0.95, within
 3M frames. Writes ``mingle/results/time_to_competence.json`` (with a ``goal`` block) and
 ``benchmarks/results/time_to_competence.png``; runs go to ``runs/time_to_competence/<arm>/seed<s>``.
@@ -21,9 +25,9 @@ from pathlib import Path
 
 from compare import cli
 
-from mingle.training.config import ORIGINAL_SIGNAL
+from mingle.training.config import ORIGINAL_SIGNAL, UNTUNED
 
-ARMS = {"fixed": [], "original": list(ORIGINAL_SIGNAL)}
+ARMS = {"tuned": [], "fixed": list(UNTUNED), "original": [*UNTUNED, *ORIGINAL_SIGNAL]}
 GOAL = {"success_rate/sampled": 0.9, "success_rate/mode": 0.8, "collision_free_rate/sampled": 0.95}
 RESULTS = Path(__file__).resolve().parents[1] / "mingle" / "results" / "time_to_competence.json"
 
@@ -44,7 +48,7 @@ if __name__ == "__main__":
     results = cli(
         "time_to_competence",
         ARMS,
-        compare=("fixed", "original"),
+        compare=("tuned", "fixed"),
         seeds=5,
         frames=3_000_000,
         description=__doc__.splitlines()[0],

@@ -13,30 +13,41 @@ led ``lr_1e-3`` at every point of training and the decaying step size trailed it
 
 A single seed per setting cannot separate settings closer than the seed spread (about 0.1 in
 sampled success between seeds 0 and 1 of the default); it ranks candidates, and the chosen one is
-then run on 5 seeds. Writes ``mingle/results/tuning_doors.json`` and
+then run on 5 seeds (``time_to_competence.py``'s ``tuned`` arm, the same runs). The arm
+``untuned`` is the default configuration before this sweep (``UNTUNED`` in
+``mingle/training/config.py``). Writes ``mingle/results/tuning_doors.json`` and
 ``benchmarks/results/tuning_doors.png``::
 
-    python benchmarks/tuning_doors.py --seeds 1 --frames 3000000 --episodes 500 --threads 1 --runs benchmarks/checkpoints
+    python benchmarks/tuning_doors.py --seeds 1 --frames 3000000 --episodes 500 --threads 1 \
+        --runs benchmarks/checkpoints
 """
 
 from __future__ import annotations
 
 from compare import cli
 
+from mingle.training.config import UNTUNED
+
+def setting(lr: str, entropy: str = "1e-2", *more: str) -> list[str]:
+    """An arm's overrides. Each spells out both the step size and the entropy bonus, so that it
+    stays what was run when the default configuration changes (as it did after this sweep)."""
+    return [f"train.lr={lr}", f"train.entropy_coeff={entropy}", *more]
+
+
 ARMS = {
-    "default": [],
-    "lr_1e-3": ["train.lr=1e-3"],
-    "lr_1e-3_decay": ["train.lr=1e-3", "train.lr_final=1e-4"],
-    "lr_2e-3": ["train.lr=2e-3"],
-    "lr_3e-3_decay": ["train.lr=3e-3", "train.lr_final=3e-4"],
-    "lr_2e-3_entropy_3e-3": ["train.lr=2e-3", "train.entropy_coeff=3e-3"],
+    "untuned": list(UNTUNED),
+    "lr_1e-3": setting("1e-3"),
+    "lr_1e-3_decay": setting("1e-3", "1e-2", "train.lr_final=1e-4"),
+    "lr_2e-3": setting("2e-3"),
+    "lr_3e-3_decay": setting("3e-3", "1e-2", "train.lr_final=3e-4"),
+    "lr_2e-3_entropy_3e-3": setting("2e-3", "3e-3"),  # today's default
 }
 
 if __name__ == "__main__":
     cli(
         "tuning_doors",
         ARMS,
-        compare=("default", "lr_1e-3"),
+        compare=("untuned", "lr_2e-3_entropy_3e-3"),
         seeds=1,
         frames=3_000_000,
         description=__doc__.splitlines()[0],

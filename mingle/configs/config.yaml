@@ -18,13 +18,13 @@ train:
   frames_per_batch: 60_000 # one PPO iteration: num_envs x max_steps = 200 x 300
   epochs: 5                # passes over each batch
   minibatch_size: 6_000    # frames per gradient step
-  lr: 3.0e-4
+  lr: 2.0e-3               # benchmarks/tuning_doors.py: 3e-4 moved the policy too little per batch
   lr_final: null           # a number: lr falls linearly to it over train.frames (null: constant)
   max_grad_norm: 1.0
   gamma: 0.99
   lmbda: 0.95              # GAE lambda
   clip_epsilon: 0.2
-  entropy_coeff: 1.0e-2     # the MAPPO paper's; smaller lets the policy harden too early
+  entropy_coeff: 3.0e-3     # with lr 2e-3 (tuning_doors.py); the MAPPO paper's 1e-2 kept the mode idle
   critic_coeff: 1.0
   critic_loss: l2           # l2 | smooth_l1 | l1
   penalty_warmup: 0.0       # share of training over which collision/proximity weights ramp up

@@ -25,6 +25,11 @@ ORIGINAL_SIGNAL = (
     "+env.reward.distance_progress=10.0",
 )
 
+# The step size and entropy bonus of the default configuration before benchmarks/tuning_doors.py
+# chose today's (train.lr=2e-3, train.entropy_coeff=3e-3): the shipped teams, the CTDE and
+# curriculum comparisons and the untuned arms of the benchmarks were trained with these.
+UNTUNED = ("train.lr=3e-4", "train.entropy_coeff=1e-2")
+
 _ENV_RESERVED = {"kind", "num_envs", "max_steps", "layout", "n_agents", "scenario", "horizon_as_terminal"}
 
 

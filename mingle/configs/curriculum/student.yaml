@@ -12,7 +12,8 @@ train:
   frames: 1_080_000        # 40 batches: about 7 minutes on one CPU core
   frames_per_batch: 27_000
   minibatch_size: 2_700
-  lr: 3.0e-4               # the step size benchmarks/curriculum_vs_scratch.py was measured with
+  lr: 3.0e-4               # the step size and entropy bonus benchmarks/curriculum_vs_scratch.py was measured with
+  entropy_coeff: 1.0e-2
 curriculum:
   name: student
   threshold: 0.6           # a stepping stone: move on once it is mostly solved

@@ -13,4 +13,5 @@ train:
   frames: 1_200_000
   frames_per_batch: 30_000
   minibatch_size: 3_000
-  lr: 3.0e-4                # the step size benchmarks/mappo_vs_ippo.py was measured with
+  lr: 3.0e-4                # the step size and entropy bonus benchmarks/mappo_vs_ippo.py was measured with
+  entropy_coeff: 1.0e-2

@@ -1,0 +1,185 @@
+"""README.md's results blocks are written from the results files (tools/readme_results.py)."""
+
+import importlib.util
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+_spec = importlib.util.spec_from_file_location("readme_results", ROOT / "tools" / "readme_results.py")
+tool = importlib.util.module_from_spec(_spec)
+sys.modules["readme_results"] = tool
+_spec.loader.exec_module(tool)
+
+
+def _evaluation(success: float, collision_free: float = 1.0, episodes: int = 10) -> dict:
+    return {
+        "episodes": float(episodes),
+        "success_rate": success,
+        "collision_free_rate": collision_free,
+        "arrival_rate": 0.75,
+        "mean_time_to_goal_s": 12.34,
+        "deadlock_rate": 0.1,
+    }
+
+
+def _summary(sampled: float, t_sampled: list, mode: float, t_mode: list) -> dict:
+    cf = {"mean": 1.0, "t_interval": [1.0, 1.0]}
+    return {
+        "sampled": {"success_rate": {"mean": sampled, "t_interval": t_sampled}, "collision_free_rate": cf},
+        "mode": {"success_rate": {"mean": mode, "t_interval": t_mode}, "collision_free_rate": cf},
+    }
+
+
+def _comparison() -> dict:
+    """Two arms of two seeds each, numbers chosen to format exactly."""
+
+    def seeds(walls: list[float], rates: list[float]) -> list[dict]:
+        return [
+            {
+                "seed": i,
+                "frames": 1_200_000,
+                "wall_s": w,
+                "evaluation": {"sampled": _evaluation(r), "mode": _evaluation(r / 4)},
+            }
+            for i, (w, r) in enumerate(zip(walls, rates, strict=True))
+        ]
+
+    row = {"seeds_per_arm": 2, "welch_interval": [-0.3, 0.1], "detectable_difference": 0.4}
+    return {
+        "frames_per_run": 1_200_000,
+        "episodes": 100,
+        "confidence": 0.95,
+        "arms": {
+            "mappo": {
+                "overrides": [],
+                "seeds": seeds([300.0, 420.0], [0.25, 0.75]),
+                "summary": _summary(0.5, [0.25, 0.75], 0.125, [-0.05, 0.3]),
+            },
+            "ippo": {
+                "overrides": ["algo=ippo"],
+                "seeds": seeds([360.0, 390.0], [0.5, 0.7]),
+                "summary": _summary(0.6, [0.5, 0.7], 0.15, [0.1, 0.2]),
+            },
+        },
+        "comparison": {
+            "arms": ["mappo", "ippo"],
+            "metric": "success_rate",
+            "confidence": 0.95,
+            "power": 0.8,
+            "alpha": 0.05,
+            "sampled": {**row, "difference": -0.1},
+            "mode": {**row, "difference": -0.025, "welch_interval": [-0.05, 0.0], "detectable_difference": 0.05},
+        },
+    }
+
+
+def test_the_readme_has_every_block_and_each_is_current():
+    text = tool.README.read_text()
+    assert sorted(m.group(2) for m in tool.BLOCK.finditer(text)) == sorted(tool.BLOCKS)
+    assert tool.stale(text) == [], "run `python tools/readme_results.py`"
+    assert tool.update(text) == text
+
+
+def test_a_card_gives_the_wilson_interval_of_its_success():
+    card = {
+        "frames": 1_500_000,
+        "train_seconds": 600.0,
+        "evaluation": _evaluation(0.2),
+        "evaluation_sampled": _evaluation(0.5, collision_free=0.9),
+    }
+    lines = tool.render("doors-4", card).splitlines()
+    # Wilson, 5 of 10 at 95%: centre 0.5, half-width sqrt(z²(0.025 + z²/400)) / (1 + z²/10) = 0.2634
+    assert lines[2] == "| sampled from the policy (as trained) | 0.500 [0.237, 0.763] | 0.900 | 0.750 | 12.3 | 0.100 |"
+    assert lines[-1] == "Each row: 10 evaluation episodes; trained for 1.5M frames in 600 s (10 min)."
+
+
+def test_a_comparison_renders_means_intervals_and_the_difference():
+    body = tool.render("mappo_vs_ippo", _comparison())
+    lines = body.splitlines()
+    assert lines[2] == "| MAPPO | 2 | 0.500 [0.250, 0.750] | 0.125 [−0.050, 0.300] | 1.000 [1.000, 1.000] |"
+    assert lines[-1] == (
+        "1.2M frames per run, 100 unseen evaluation episodes per seed; each cell is the mean over seeds "
+        "[95% t-interval]; wall time per run 5.0–7.0 min. MAPPO minus IPPO, success (95% Welch interval over "
+        "seeds): −0.100 [−0.300, +0.100] sampled, −0.025 [−0.050, +0.000] by the mode; 2 seeds per arm detect "
+        "a difference of 0.400 sampled or 0.050 by the mode with 80% power (two-sided Welch t test, alpha 0.05)."
+    )
+    assert not re.search(r"-\d", body)  # negatives carry a real minus sign
+
+
+def test_time_to_competence_rows_per_seed_and_the_goal_verdict():
+    data = _comparison()
+    data["goal"] = {
+        "success_rate/sampled": {
+            "target": 0.9,
+            "mappo": {"mean": 0.5, "met": False},
+            "ippo": {"mean": 0.6, "met": False},
+        },
+        "collision_free_rate/sampled": {
+            "target": 0.95,
+            "mappo": {"mean": 1.0, "met": True},
+            "ippo": {"mean": 1.0, "met": True},
+        },
+    }
+    body = tool.render("time_to_competence", data)
+    assert "| IPPO | 1 | 0.700 | 0.175 | 1.000 |" in body.splitlines()
+    assert body.endswith(
+        "The goal, on the mean over seeds within 1.2M frames: success sampled ≥ 0.90: MAPPO 0.500 (missed), "
+        "IPPO 0.600 (missed); collision-free sampled ≥ 0.95: MAPPO 1.000 (met), IPPO 1.000 (met). "
+        "The goal is **missed by every arm**."
+    )
+
+
+def test_shaping_frames_to_each_target_per_seed():
+    def history(*rows):
+        return [{"frames": f, "seconds": s, "success_rate": r, "arrival_rate": a} for f, s, r, a in rows]
+
+    data = {
+        "target": 0.8,
+        "frames": 60_000,
+        "table": {"sparse": {"runs": ["sp0", "sp1"]}, "shaped": {"runs": ["sh0", "sh1"]}},
+        "runs": {
+            "sh0": {"history": history((30_000, 60.0, 0.5, 0.6), (60_000, 120.0, 0.75, 0.8))},
+            "sh1": {"history": history((30_000, 30.0, 0.72, 0.7), (60_000, 90.0, 0.85, 0.9))},
+            "sp0": {"history": history((30_000, 50.0, 0.0, 0.0), (60_000, 100.0, 0.0, 0.0))},
+            "sp1": {"history": history((30_000, 50.0, 0.0, 0.0), (60_000, 100.0, 0.0, 0.0))},
+        },
+    }
+    lines = tool.render("shaping_corridor", data).splitlines()
+    assert lines[2:4] == [
+        "| shaped | 60k, 30k | not within 60k, 60k | 0.750, 0.850 | 0.800, 0.900 |",
+        "| sparse | never | never | 0.000, 0.000 | 0.000, 0.000 |",
+    ]
+    assert lines[-1] == (
+        "Each cell lists seeds 0–1 in order; shaped passed 0.7 in 2 of 2 seeds, at 30k–60k frames after 0.5–2.0 "
+        "min of training; shaped passed 0.8 in 1 of 2 seeds, at 60k frames after 1.5 min of training; with the "
+        "sparse reward no robot of any seed reached its goal in 60k frames."
+    )
+
+
+def test_a_missing_results_file_says_how_to_measure_it():
+    assert tool.render_tuning_doors(None) == (
+        "_not measured yet: run `python benchmarks/tuning_doors.py --seeds 1 --frames 3000000 --episodes 500 "
+        "--threads 1 --runs benchmarks/checkpoints`_"
+    )
+
+
+def test_an_unknown_block_name_is_an_error_that_lists_the_known_ones():
+    with pytest.raises(ValueError, match="known: .*'doors-4'"):
+        tool.render("doors-5")
+    with pytest.raises(ValueError, match="'doors-5'"):
+        tool.update("<!-- results: doors-5 -->\n<!-- /results -->\n")
+
+
+def test_check_names_a_stale_block_and_writes_nothing(tmp_path, capsys):
+    readme = tmp_path / "README.md"
+    stale = "Before.\n<!-- results: critic_speed -->\n| old |\n<!-- /results -->\nAfter.\n"
+    readme.write_text(stale)
+    assert tool.main(["--check"], path=readme) == 1
+    assert readme.read_text() == stale and "'critic_speed'" in capsys.readouterr().out
+    assert tool.main([], path=readme) == 0
+    expected = f"Before.\n<!-- results: critic_speed -->\n{tool.render('critic_speed')}\n<!-- /results -->\nAfter.\n"
+    assert readme.read_text() == expected
+    assert tool.main(["--check"], path=readme) == 0

@@ -1,0 +1,545 @@
+"""Regenerate README.md's measured tables from the files the benchmarks wrote.
+
+Each block ``<!-- results: NAME -->`` ... ``<!-- /results -->`` in README.md is written from
+``mingle/results/<name>.json`` (read with ``mingle.benchmark_results``) or from a shipped team's
+card ``mingle/pretrained/<team>.json``: a Markdown table, then a summary line with the numbers
+the prose around it would otherwise quote, so that the prose can point at the block instead.
+``tools/prose_numbers.py`` skips these blocks; ``tests/test_readme_results.py`` fails when one
+is out of date::
+
+    python tools/readme_results.py            # rewrite README.md's blocks in place
+    python tools/readme_results.py --check    # exit 1 and name the stale blocks, write nothing
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import json
+import re
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import mingle
+
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+CARDS = Path(mingle.__file__).resolve().parent / "pretrained"
+BLOCK = re.compile(r"(<!-- results: ([\w-]+) -->\n)(.*?)(<!-- /results -->)", re.DOTALL)
+ACTIONS = {"sampled": "sampled", "mode": "by the mode"}
+METRICS = {"success_rate": "success", "collision_free_rate": "collision-free"}
+ARM_LABELS = {"mappo": "MAPPO", "ippo": "IPPO"}
+
+
+# --- formatting ---------------------------------------------------------------------------
+
+
+def num(value: float, spec: str = ".3f") -> str:
+    """``value`` formatted by ``spec``, with a real minus sign (as ``mingle.training.sweeps.quote``)."""
+    return format(value, spec).replace("-", "−")
+
+
+def interval(pair: list[float] | tuple[float, float], spec: str = ".3f") -> str:
+    """``[low, high]``."""
+    return f"[{num(pair[0], spec)}, {num(pair[1], spec)}]"
+
+
+def frames(n: float) -> str:
+    """A frame count as the README writes it: ``8.4M``, ``1.08M``, ``540k``, ``1,053k``."""
+    n = int(n)
+    if n >= 1_000_000 and n % 10_000 == 0:
+        return f"{n / 1e6:.2f}".rstrip("0").rstrip(".") + "M"
+    if n % 1000 == 0:
+        return f"{n // 1000:,}k"
+    return f"{n:,}"
+
+
+def duration(seconds: float) -> str:
+    """``1,628 s (27 min)`` or ``12,538 s (3.5 h)``."""
+    if seconds >= 3600:
+        return f"{seconds:,.0f} s ({seconds / 3600:.1f} h)"
+    return f"{seconds:,.0f} s ({seconds / 60:.0f} min)"
+
+
+def span(values: list[float], fmt: Callable[[float], str]) -> str:
+    """``low–high`` of ``values`` (one value when they agree)."""
+    low, high = fmt(min(values)), fmt(max(values))
+    return low if low == high else f"{low}–{high}"
+
+
+def wilson(rate: float, episodes: float) -> str:
+    """``rate [low, high]``: the 95% Wilson interval of a success rate over ``episodes``."""
+    n = int(episodes)
+    w = mingle.wilson_interval(round(rate * n), n)
+    return f"{num(rate)} {interval((w.low, w.high))}"
+
+
+def table(header: list[str], align: list[str], rows: list[list[str]]) -> list[str]:
+    """A Markdown table; ``align`` holds ``---`` or ``---:`` per column."""
+    return ["| " + " | ".join(header) + " |", "| " + " | ".join(align) + " |"] + [
+        "| " + " | ".join(r) + " |" for r in rows
+    ]
+
+
+# --- loading ------------------------------------------------------------------------------
+
+
+def card(team: str) -> dict:
+    """A shipped team's evaluation card, ``mingle/pretrained/<team>.json``."""
+    return json.loads((CARDS / f"{team}.json").read_text())
+
+
+def optional_results(name: str) -> dict | None:
+    """``mingle.benchmark_results(name)``, or ``None`` while no benchmark has written it."""
+    try:
+        return mingle.benchmark_results(name)
+    except ValueError:
+        return None
+
+
+# --- renderers: each takes the loaded data and returns the block's body ----------------------
+
+
+def render_card(data: dict) -> str:
+    """A shipped team's card: success (with its Wilson interval) and the rest, sampled and by the mode."""
+    rows = []
+    for key, label in (
+        ("evaluation_sampled", "sampled from the policy (as trained)"),
+        ("evaluation", "the policy's mode (`load_policy` default)"),
+    ):
+        e = data[key]
+        rows.append(
+            [
+                label,
+                wilson(e["success_rate"], e["episodes"]),
+                num(e["collision_free_rate"]),
+                num(e["arrival_rate"]),
+                num(e["mean_time_to_goal_s"], ".1f"),
+                num(e["deadlock_rate"]),
+            ]
+        )
+    lines = table(
+        ["actions", "success [95% Wilson]", "collision-free", "robots arrived", "time to goal (s)", "deadlocked"],
+        ["---", "---:", "---:", "---:", "---:", "---:"],
+        rows,
+    )
+    summary = f"Each row: {int(data['evaluation']['episodes'])} evaluation episodes"
+    if "frames" in data:
+        summary += f"; trained for {frames(data['frames'])} frames"
+        if "train_seconds" in data:
+            summary += f" in {duration(data['train_seconds'])}"
+    return "\n".join(lines) + f"\n\n{summary}."
+
+
+CURRICULUM_LABELS = {
+    "curriculum-doors-6": "`curriculum-doors-6` (shipped)",
+    "cd6-c": "`cd6-c`: the same team at the end of the curriculum",
+    "doors-4": "`doors-4` as it is (no clutter, 4 robots in training)",
+}
+
+
+def render_curriculum_doors(data: dict) -> str:
+    """The teams judged on the hardest stage, most trained first; with the shipped team's card
+    (``data["card"]``), its training time and what the untried comparison with scratch would cost."""
+    runs = sorted(data["runs"].items(), key=lambda kv: -kv[1]["frames_total"])
+    rows = []
+    for name, run in runs:
+        s, m = run["evaluation"]["sampled"], run["evaluation"]["mode"]
+        rows.append(
+            [
+                CURRICULUM_LABELS.get(name, f"`{name}`"),
+                frames(run["frames_total"]),
+                wilson(s["success_rate"], s["episodes"]),
+                num(m["success_rate"]),
+                num(s["collision_free_rate"]),
+                num(s["deadlock_rate"]),
+            ]
+        )
+    lines = table(
+        ["team", "frames", "success, sampled [95% Wilson]", "success, mode", "collision-free", "deadlocked (sampled)"],
+        ["---", "---:", "---:", "---:", "---:", "---:"],
+        rows,
+    )
+    summary = f"Each row: {int(runs[0][1]['evaluation']['sampled']['episodes'])} episodes of the hardest stage"
+    shipped = data["runs"].get("curriculum-doors-6")
+    if "card" in data:
+        summary += (
+            f"; the shipped team trained for {frames(data['card']['frames'])} frames in all, "
+            f"in {duration(data['card']['train_seconds'])}"
+        )
+    if shipped and shipped.get("history"):
+        last = shipped["history"][-1]
+        speed = last["frames"] / last["seconds"]
+        hours = 6 * shipped["frames_total"] / speed / 3600
+        summary += (
+            f"; its last run (the hardest stage alone) trained {frames(last['frames'])} frames at "
+            f"{speed:,.0f} frames/s, a speed at which six runs of {frames(shipped['frames_total'])} frames "
+            f"(3 seeds of each arm) would take {hours:.0f} h"
+        )
+    return "\n".join(lines) + f"\n\n{summary}."
+
+
+def _first(history: list[dict], target: float) -> dict | None:
+    return next((r for r in history if r["success_rate"] >= target), None)
+
+
+def render_shaping(data: dict, first_target: float = 0.7) -> str:
+    """Per arm, per seed: frames to ``first_target`` and to the file's target, the final success and arrivals."""
+    targets = sorted({first_target, data["target"]})
+    budget = frames(data["frames"])
+    arms = sorted(data["table"], key=lambda a: (a != "shaped", a))  # the default reward first
+    rows, notes = [], []
+    for arm in arms:
+        histories = [data["runs"][r]["history"] for r in data["table"][arm]["runs"]]
+        row = [arm]
+        for target in targets:
+            hit = [_first(h, target) for h in histories]
+            if not any(hit):
+                row.append("never")
+                continue
+            row.append(", ".join(frames(x["frames"]) if x else f"not within {budget}" for x in hit))
+            reached = [x for x in hit if x]
+            notes.append(
+                f"{arm} passed {num(target, '.1f')} in {len(reached)} of {len(hit)} seeds, at "
+                f"{span([x['frames'] for x in reached], frames)} frames after "
+                f"{span([x['seconds'] / 60 for x in reached], lambda v: f'{v:.1f}')} min of training"
+            )
+        row.append(", ".join(num(h[-1]["success_rate"]) for h in histories))
+        row.append(", ".join(num(h[-1]["arrival_rate"]) for h in histories))
+        rows.append(row)
+        if all(r["arrival_rate"] == 0 for h in histories for r in h):
+            notes.append(f"with the {arm} reward no robot of any seed reached its goal in {budget} frames")
+    reached_header = [f"frames to success ≥ {num(t, '.1f')}" for t in targets]
+    lines = table(
+        ["reward", *reached_header, "final success", "robots arrived (final)"],
+        ["---"] * (len(targets) + 3),
+        rows,
+    )
+    seeds = len(data["table"][arms[0]]["runs"])
+    return "\n".join(lines) + f"\n\nEach cell lists seeds 0–{seeds - 1} in order; " + "; ".join(notes) + "."
+
+
+def _policy(name: str) -> str:
+    if name == "go_to_goal":
+        return "scripted go-to-goal"
+    team, _, actions = name.rpartition(" ")
+    return f"`{team}`, {actions}" if team else name
+
+
+def render_safety_filter(data: dict) -> str:
+    """Each policy with the filter off and on; the summary gives what switching it on changes."""
+    rows = [
+        [
+            _policy(r["policy"]),
+            "on" if r["safety_filter"] else "off",
+            num(r["success_rate"]),
+            num(r["collision_free_rate"]),
+            num(r["contacts_per_episode"]),
+            num(r["mean_time_to_goal_s"], ".1f"),
+        ]
+        for r in data["table"]
+    ]
+    lines = table(
+        ["policy", "filter", "success", "collision-free", "contacts per episode", "time to goal (s)"],
+        ["---", "---", "---:", "---:", "---:", "---:"],
+        rows,
+    )
+    by = {(r["policy"], r["safety_filter"]): r for r in data["table"]}
+    changes = []
+    for policy in dict.fromkeys(r["policy"] for r in data["table"]):
+        if (policy, True) in by and (policy, False) in by:
+            on, off = by[policy, True], by[policy, False]
+            changes.append(
+                f"{_policy(policy)}: success {num(on['success_rate'] - off['success_rate'], '+.3f')}, "
+                f"collision-free {num(on['collision_free_rate'] - off['collision_free_rate'], '+.3f')}, "
+                f"time to goal {num(on['mean_time_to_goal_s'] - off['mean_time_to_goal_s'], '+.1f')} s"
+            )
+    episodes = data["table"][0]["episodes"]
+    summary = f"Each row: {episodes} episodes. Switching the filter on changes " + "; ".join(changes)
+    return "\n".join(lines) + f"\n\n{summary}."
+
+
+def _mean(row: dict) -> str:
+    """A summary row: the mean over seeds and its t-interval (none with one seed)."""
+    return num(row["mean"]) + ("" if row["t_interval"] is None else " " + interval(row["t_interval"]))
+
+
+def _arm(name: str) -> str:
+    return ARM_LABELS.get(name, name)
+
+
+def _arm_table(data: dict) -> list[str]:
+    """Per arm: its seeds and the mean over them [t-interval] of success (both ways) and collision-free."""
+    rows = []
+    for arm, a in data["arms"].items():
+        s = a["summary"]
+        rows.append(
+            [
+                _arm(arm),
+                str(len(a["seeds"])),
+                _mean(s["sampled"]["success_rate"]),
+                _mean(s["mode"]["success_rate"]),
+                _mean(s["sampled"]["collision_free_rate"]),
+            ]
+        )
+    return table(
+        ["arm", "seeds", "success, sampled", "success, mode", "collision-free, sampled"],
+        ["---", "---:", "---", "---", "---"],
+        rows,
+    )
+
+
+def _difference(data: dict) -> str:
+    """The comparison's difference per way of acting, its Welch interval and the detectable difference."""
+    c = data.get("comparison")
+    if not c:
+        return ""
+    a, b = c["arms"]
+    parts = []
+    for actions, said in ACTIONS.items():
+        r = c[actions]
+        cell = num(r["difference"], "+.3f")
+        if r["welch_interval"] is not None:
+            cell += " " + interval(r["welch_interval"], "+.3f")
+        parts.append(f"{cell} {said}")
+    line = (
+        f"{_arm(a)} minus {_arm(b)}, {METRICS.get(c['metric'], c['metric'])} "
+        f"({c['confidence']:.0%} Welch interval over seeds): " + ", ".join(parts)
+    )
+    n = c["sampled"]["seeds_per_arm"]
+    detectable = [c[actions]["detectable_difference"] for actions in ACTIONS]
+    if all(d is not None for d in detectable):
+        line += (
+            f"; {n} seeds per arm detect a difference of {num(detectable[0])} sampled or {num(detectable[1])} by "
+            f"the mode with {c['power']:.0%} power (two-sided Welch t test, alpha {c['alpha']})"
+        )
+    else:
+        line += f"; with {n} seed(s) per arm there is no seed-to-seed spread to give an interval or a power"
+    return line
+
+
+def _walls(data: dict) -> str:
+    minutes = [s["wall_s"] / 60 for a in data["arms"].values() for s in a["seeds"]]
+    return span(minutes, lambda v: f"{v:.1f}") + " min"
+
+
+def _scale(data: dict) -> str:
+    return (
+        f"{frames(data['frames_per_run'])} frames per run, {data['episodes']} unseen evaluation episodes per seed; "
+        f"each cell is the mean over seeds [{data['confidence']:.0%} t-interval]"
+    )
+
+
+def _sentences(*parts: str) -> str:
+    """The non-empty ``parts`` as sentences."""
+    return " ".join(f"{p[0].upper()}{p[1:]}." for p in parts if p)
+
+
+def render_comparison(data: dict) -> str:
+    """A two-arm comparison from ``benchmarks/compare.py``: the arm table and the difference line."""
+    summary = _sentences(f"{_scale(data)}; wall time per run {_walls(data)}", _difference(data))
+    return "\n".join(_arm_table(data)) + f"\n\n{summary}"
+
+
+def render_curriculum_vs_scratch(data: dict) -> str:
+    """As :func:`render_comparison`, plus when each curriculum seed left its first stage."""
+    notes = []
+    for arm, a in data["arms"].items():
+        staged = [s for s in a["seeds"] if s.get("stages")]
+        if not staged:
+            continue
+        left = [s["stages"][1]["frames"] for s in staged if len(s["stages"]) > 1]
+        note = f"the {arm} arm's first stage "
+        if left:
+            note += f"took {span(left, frames)} of the {frames(data['frames_per_run'])} frames before promoting"
+            note += f" ({len(left)} of {len(staged)} seeds promoted)"
+        else:
+            note += f"never promoted in {len(staged)} seeds"
+        notes.append(note)
+    summary = _sentences(_scale(data), _difference(data), "; ".join(notes))
+    return "\n".join(_arm_table(data)) + f"\n\n{summary}"
+
+
+def render_time_to_competence(data: dict) -> str:
+    """Per seed, the arm means, the difference and the goal block (each target met or missed)."""
+    rows = []
+    for arm, a in data["arms"].items():
+        for s in a["seeds"]:
+            e = s["evaluation"]
+            rows.append(
+                [
+                    _arm(arm),
+                    str(s["seed"]),
+                    num(e["sampled"]["success_rate"]),
+                    num(e["mode"]["success_rate"]),
+                    num(e["sampled"]["collision_free_rate"]),
+                ]
+            )
+    seeds = table(
+        ["arm", "seed", "success, sampled", "success, mode", "collision-free, sampled"],
+        ["---", "---:", "---:", "---:", "---:"],
+        rows,
+    )
+    goals, met_all = [], {arm: True for arm in data["arms"]}
+    for key, row in data.get("goal", {}).items():
+        metric, actions = key.split("/")
+        verdicts = []
+        for arm in data["arms"]:
+            verdicts.append(f"{_arm(arm)} {num(row[arm]['mean'])} ({'met' if row[arm]['met'] else 'missed'})")
+            met_all[arm] &= row[arm]["met"]
+        what = f"{METRICS.get(metric, metric)} {ACTIONS[actions]} ≥ {num(row['target'], '.2f')}"
+        goals.append(f"{what}: " + ", ".join(verdicts))
+    text = "\n".join(seeds) + "\n\nMean over seeds:\n\n" + "\n".join(_arm_table(data))
+    text += "\n\n" + _sentences(_scale(data), _difference(data))
+    if goals:
+        winners = [_arm(a) for a, ok in met_all.items() if ok]
+        verdict = f"**met by {', '.join(winners)}**" if winners else "**missed by every arm**"
+        text += (
+            f"\n\nThe goal, on the mean over seeds within {frames(data['frames_per_run'])} frames: "
+            + "; ".join(goals)
+            + f". The goal is {verdict}."
+        )
+    return text
+
+
+def _command(script: Path) -> str:
+    """The command line a benchmark's docstring gives to reproduce its results file."""
+    doc = ast.get_docstring(ast.parse(script.read_text())) or ""
+    want = f"python benchmarks/{script.name}"
+    return next((line.split("#")[0].strip() for line in doc.splitlines() if line.strip().startswith(want)), want)
+
+
+def render_tuning_doors(data: dict | None) -> str:
+    """One row per setting, or a line saying how to measure it while no results file exists."""
+    if data is None:
+        return f"_not measured yet: run `{_command(ROOT / 'benchmarks' / 'tuning_doors.py')}`_"
+    rows = []
+    for arm, a in data["arms"].items():
+        s = a["summary"]
+        overrides = ", ".join(f"`{o}`" for o in a["overrides"] if not o.startswith("log.")) or "—"
+        rows.append(
+            [
+                arm,
+                overrides,
+                _mean(s["sampled"]["success_rate"]),
+                _mean(s["mode"]["success_rate"]),
+                _mean(s["sampled"]["collision_free_rate"]),
+                span([x["wall_s"] for x in a["seeds"]], lambda v: f"{v:,.0f}"),
+            ]
+        )
+    lines = table(
+        ["arm", "overrides", "success, sampled", "success, mode", "collision-free, sampled", "wall s"],
+        ["---", "---", "---", "---", "---", "---:"],
+        rows,
+    )
+    seeds = {len(a["seeds"]) for a in data["arms"].values()}
+    best = max(data["arms"], key=lambda arm: data["arms"][arm]["summary"]["sampled"]["success_rate"]["mean"])
+    summary = (
+        f"{span(list(seeds), str)} seed(s) per arm, {frames(data['frames_per_run'])} frames per run, "
+        f"{data['episodes']} unseen evaluation episodes per seed; highest sampled success: {best}"
+    )
+    return "\n".join(lines) + "\n\n" + _sentences(summary, _difference(data))
+
+
+def render_critic_speed(data: dict) -> str:
+    """Update frames/s of the state and the pooled critic per round, their medians and the ratio."""
+    rows = [
+        [f"`{critic}`", ", ".join(f"{v:,.0f}" for v in fps), f"{data['median_update_fps'][critic]:,.0f}"]
+        for critic, fps in data["update_fps"].items()
+    ]
+    lines = table(["critic", "update frames/s, per round", "median"], ["---", "---", "---:"], rows)
+    summary = (
+        f"Pooled over state, by the medians: {num(data['pooled_over_state'])}; {data['rounds']} rounds of PPO "
+        f"updates on one {data['frames_per_batch']:,}-frame batch, `{data['layout']}`, {data['n_agents']} robots "
+        f"({data['machine']}, commit `{data['commit']}`). Conditions: {data['conditions']}"
+    )
+    return "\n".join(lines) + f"\n\n{summary.rstrip('.')}."
+
+
+def render_throughput(data: dict) -> str:
+    """Agent-steps/s of every world under random actions, and its ratio to VMAS's navigation."""
+    rows = [[w["world"], f"{w['agent_steps_per_s']:,.0f}", num(w["ratio"], ".2f")] for w in data["worlds"]]
+    lines = table(["world", "agent-steps/s", "× navigation"], ["---", "---:", "---:"], rows)
+    st = data["settings"]
+    summary = (
+        f"`{data['command']}`: {st['n_agents']} robots, {st['num_envs']} environments, {st['threads']} threads, "
+        f"best of {st['rounds']} rounds ({data['machine']}, commit `{data['commit']}`)"
+    )
+    return "\n".join(lines) + f"\n\n{summary}."
+
+
+def render_parity(data: dict) -> str:
+    """The tutorial re-implementation and ``mingle.train`` side by side: final and best reward, wall time."""
+    names = {"reference": "tutorial re-implementation", "helpers": "`mingle.train`"}
+    rows = [
+        [names[r["name"]], str(r["seed"]), num(r["final"]), num(max(r["rewards"])), f"{r['wall_s']:.1f}"]
+        for r in data["runs"]
+    ]
+    lines = table(
+        ["run", "seed", "final mean episode reward", "best", "wall time (s)"], ["---", "---:", "---:", "---:", "---:"], rows
+    )
+    summary = (
+        f"Helpers minus reference, final reward: {num(data['difference'], '+.3f')}; wall-time ratio "
+        f"{num(data['wall_ratio'], '.2f')} (`{data['command']}`, {data['settings']['threads']} threads, "
+        f"{data['machine']}, commit `{data['commit']}`)"
+    )
+    return "\n".join(lines) + f"\n\n{summary}."
+
+
+# name -> (loader, renderer)
+BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
+    "doors-4": (lambda: card("doors-4"), render_card),
+    "curriculum_doors": (
+        lambda: {**mingle.benchmark_results("curriculum_doors"), "card": card("curriculum-doors-6")},
+        render_curriculum_doors,
+    ),
+    "shaping_corridor": (lambda: mingle.benchmark_results("shaping_corridor"), render_shaping),
+    "safety_filter": (lambda: mingle.benchmark_results("safety_filter"), render_safety_filter),
+    "mappo_vs_ippo": (lambda: mingle.benchmark_results("mappo_vs_ippo"), render_comparison),
+    "curriculum_vs_scratch": (lambda: mingle.benchmark_results("curriculum_vs_scratch"), render_curriculum_vs_scratch),
+    "time_to_competence": (lambda: mingle.benchmark_results("time_to_competence"), render_time_to_competence),
+    "tuning_doors": (lambda: optional_results("tuning_doors"), render_tuning_doors),
+    "critic_speed": (lambda: mingle.benchmark_results("critic_speed"), render_critic_speed),
+    "throughput": (lambda: mingle.benchmark_results("throughput"), render_throughput),
+    "parity_navigation": (lambda: mingle.benchmark_results("parity_navigation"), render_parity),
+}
+
+
+def render(name: str, data: object | None = None) -> str:
+    """The body of block ``name``, from ``data`` or (``None``) from the files it is made from."""
+    if name not in BLOCKS:
+        raise ValueError(f"no README results block called {name!r}; known: {sorted(BLOCKS)}")
+    load, draw = BLOCKS[name]
+    return draw(load() if data is None else data)
+
+
+def update(text: str) -> str:
+    """``text`` with every results block regenerated."""
+    return BLOCK.sub(lambda m: f"{m.group(1)}{render(m.group(2))}\n{m.group(4)}", text)
+
+
+def stale(text: str) -> list[str]:
+    """The names of the blocks in ``text`` that differ from what their files give."""
+    return [m.group(2) for m in BLOCK.finditer(text) if m.group(3) != render(m.group(2)) + "\n"]
+
+
+def main(argv: list[str] | None = None, path: Path = README) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="exit 1 when a block is stale; write nothing")
+    args = parser.parse_args(argv)
+    text = path.read_text()
+    if args.check:
+        old = stale(text)
+        for name in old:
+            print(f"{path.name}: results block {name!r} is out of date: run `python tools/readme_results.py`")
+        return 1 if old else 0
+    new = update(text)
+    if new != text:
+        path.write_text(new)
+    print(f"{path.name}: {len(BLOCK.findall(new))} results blocks {'rewritten' if new != text else 'already current'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
