@@ -28,6 +28,7 @@ from compare import cli
 
 from mingle.training.config import UNTUNED
 
+
 def setting(lr: str, entropy: str = "1e-2", *more: str) -> list[str]:
     """An arm's overrides. Each spells out both the step size and the entropy bonus, so that it
     stays what was run when the default configuration changes (as it did after this sweep)."""

@@ -477,7 +477,9 @@ def render_parity(data: dict) -> str:
         for r in data["runs"]
     ]
     lines = table(
-        ["run", "seed", "final mean episode reward", "best", "wall time (s)"], ["---", "---:", "---:", "---:", "---:"], rows
+        ["run", "seed", "final mean episode reward", "best", "wall time (s)"],
+        ["---", "---:", "---:", "---:", "---:"],
+        rows,
     )
     summary = (
         f"Helpers minus reference, final reward: {num(data['difference'], '+.3f')}; wall-time ratio "
