@@ -407,7 +407,8 @@ def _command(script: Path) -> str:
     """The command line a benchmark's docstring gives to reproduce its results file."""
     doc = ast.get_docstring(ast.parse(script.read_text())) or ""
     want = f"python benchmarks/{script.name}"
-    return next((line.split("#")[0].strip() for line in doc.splitlines() if line.strip().startswith(want)), want)
+    found = (line.split("#")[0] for line in doc.splitlines() if line.strip().startswith(want))
+    return " ".join(next(found, want).split())  # a line continued with a backslash keeps its indent
 
 
 def render_tuning_doors(data: dict | None) -> str:
