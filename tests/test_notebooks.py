@@ -165,20 +165,20 @@ def test_strict_checks_raise_on_anything_but_a_pass(monkeypatch, capsys):
 def test_a_wrong_answer_gets_a_helpful_message():
     import mingle.exercises as ex
 
-    result = ex.evaluate("best_response", lambda payoff, opponent: int((payoff @ opponent).argmin()))
+    result = ex.assess("best_response", lambda payoff, opponent: int((payoff @ opponent).argmin()))
     assert result.status == "failed"
     for part in ("input:", "expected:", "got:", "hint:"):
         assert part in result.message
-    assert ex.evaluate("best_response", ex.solution("best_response")).passed
+    assert ex.assess("best_response", ex.solution("best_response")).passed
 
     def unfinished(payoff, opponent):
         raise NotImplementedError
 
-    assert ex.evaluate("best_response", unfinished).status == "not implemented"
-    crashed = ex.evaluate("best_response", lambda payoff, opponent: payoff @ opponent)  # a tensor, not an index
+    assert ex.assess("best_response", unfinished).status == "not implemented"
+    crashed = ex.assess("best_response", lambda payoff, opponent: payoff @ opponent)  # a tensor, not an index
     assert crashed.status == "failed" and "got:" in crashed.message
     with pytest.raises(ValueError, match="unknown exercise"):
-        ex.evaluate("no-such-exercise", unfinished)
+        ex.assess("no-such-exercise", unfinished)
 
 
 def test_chapters_train_on_the_cpu_unless_a_device_is_asked_for(monkeypatch):

@@ -12,10 +12,10 @@ from pathlib import Path
 import torch
 
 import mingle
-from mingle.training.config import ORIGINAL_SIGNAL
+from mingle.training.config import ORIGINAL_SIGNAL, UNTUNED
 
 REFERENCE = Path(__file__).parent / "data" / "original_signal_progress.csv"
-ORIGINAL = list(ORIGINAL_SIGNAL)
+ORIGINAL = [*UNTUNED, *ORIGINAL_SIGNAL]  # the old kit: its signal and its step size and entropy bonus
 SMALL = [
     "env.num_envs=8",
     "train.frames=4800",
