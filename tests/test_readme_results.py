@@ -183,3 +183,34 @@ def test_check_names_a_stale_block_and_writes_nothing(tmp_path, capsys):
     expected = f"Before.\n<!-- results: critic_speed -->\n{tool.render('critic_speed')}\n<!-- /results -->\nAfter.\n"
     assert readme.read_text() == expected
     assert tool.main(["--check"], path=readme) == 0
+
+
+def test_a_reproduction_flags_a_difference_beyond_the_tolerance_and_places_the_fresh_seed():
+    data = {
+        "command": "python benchmarks/reproduce.py x a --seed 0",
+        "commit": "abcdef0123",
+        "tolerance": 0.01,
+        "rerun": {
+            "seed": 0,
+            "actions": {
+                "sampled": {"published": 0.5, "rerun": 0.5, "difference": 0.0, "within_tolerance": True},
+                "mode": {"published": 0.3, "rerun": 0.32, "difference": 0.02, "within_tolerance": False},
+            },
+        },
+        "fresh": {
+            "seed": 7,
+            "actions": {
+                "sampled": {
+                    "success_rate": 0.61,
+                    "t_interval": [0.4, 0.6],
+                    "inside_t_interval": False,
+                    "published_range": [0.45, 0.7],
+                    "inside_published_range": True,
+                }
+            },
+        },
+    }
+    body = tool.render("reproduce_mappo_vs_ippo", data)
+    assert "| seed 0 again | sampled | 0.500 | 0.500 | +0.000 | yes |" in body
+    assert "| seed 0 again | mode | 0.300 | 0.320 | +0.020 | **no** |" in body
+    assert "sampled 0.610, outside the arm's t-interval [0.400, 0.600] and inside the published seeds' range" in body

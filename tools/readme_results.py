@@ -490,6 +490,39 @@ def render_parity(data: dict) -> str:
     return "\n".join(lines) + f"\n\n{summary}."
 
 
+def render_reproduce(data: dict) -> str:
+    """A published seed trained again (its evaluation then and now) and a fresh seed against the arm."""
+    rows = []
+    for actions, r in data["rerun"]["actions"].items():
+        rows.append(
+            [
+                f"seed {data['rerun']['seed']} again",
+                actions,
+                num(r["published"]),
+                num(r["rerun"]),
+                num(r["difference"], "+.3f"),
+                "yes" if r["within_tolerance"] else "**no**",
+            ]
+        )
+    lines = table(
+        ["run", "actions", "published", "now", "difference", f"within ±{data['tolerance']}"],
+        ["---", "---", "---:", "---:", "---:", "---"],
+        rows,
+    )
+    text = "\n".join(lines)
+    if "fresh" in data:
+        parts = []
+        for actions, f in data["fresh"]["actions"].items():
+            where = "inside" if f["inside_t_interval"] else "outside"
+            among = "inside" if f["inside_published_range"] else "outside"
+            parts.append(
+                f"{actions} {num(f['success_rate'])}, {where} the arm's t-interval {interval(f['t_interval'])} "
+                f"and {among} the published seeds' range {interval(f['published_range'])}"
+            )
+        text += f"\n\nFresh seed {data['fresh']['seed']}: " + "; ".join(parts)
+    return text + f" (`{data['command']}`, commit `{data['commit'][:7]}`)."
+
+
 # name -> (loader, renderer)
 BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "doors-4": (lambda: card("doors-4"), render_card),
@@ -505,6 +538,7 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "tuning_doors": (lambda: optional_results("tuning_doors"), render_tuning_doors),
     "critic_speed": (lambda: mingle.benchmark_results("critic_speed"), render_critic_speed),
     "throughput": (lambda: mingle.benchmark_results("throughput"), render_throughput),
+    "reproduce_mappo_vs_ippo": (lambda: mingle.benchmark_results("reproduce_mappo_vs_ippo"), render_reproduce),
     "parity_navigation": (lambda: mingle.benchmark_results("parity_navigation"), render_parity),
 }
 

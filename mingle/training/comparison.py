@@ -83,8 +83,8 @@ def comparison_summary(results: dict) -> str:
     """The per-arm table (mean over seeds and its t-interval, per way of acting) and the
     comparison's statements, as text.
 
-    >>> print(comparison_summary(benchmark_results("time_to_competence")).splitlines()[1].split()[:2])
-    ['fixed', 'sampled']
+    >>> print(comparison_summary(benchmark_results("mappo_vs_ippo")).splitlines()[1].split()[:2])
+    ['mappo', 'sampled']
     """
     lines = [f"{results['frames_per_run']:,} frames per run, {results['episodes']} evaluation episodes per seed"]
     for arm, data in results["arms"].items():
