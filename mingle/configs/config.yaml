@@ -2,6 +2,7 @@
 # mingle.config(["env.layout=intersection", "algo=ippo"]) or
 # python -m mingle train env.layout=intersection algo=ippo train.frames=300000 seed=3
 defaults:
+  - schema                # the typed parts and what each key allows: mingle/training/schema.py
   - env: mingle
   - algo: mappo
   - _self_

@@ -36,6 +36,7 @@ from ..world.rewards import PENALTIES
 
 if TYPE_CHECKING:
     from .ppo import Trainer
+    from .schema import TrainConfig
 
 
 class Callback:
@@ -63,7 +64,7 @@ class Callback:
         pass
 
 
-def penalty_scale(frames: int, train) -> float:
+def penalty_scale(frames: int, train: TrainConfig) -> float:
     """Multiplier of the penalty terms' weights after ``frames`` frames.
 
     Over the first ``train.penalty_warmup`` share of training it rises linearly from
@@ -77,11 +78,11 @@ def penalty_scale(frames: int, train) -> float:
     return start + (1.0 - start) * frames / warmup
 
 
-def learning_rate(frames: int, train) -> float:
+def learning_rate(frames: int, train: TrainConfig) -> float:
     """Adam's step size after ``frames`` frames: ``train.lr`` throughout, or, with
     ``train.lr_final`` set, a straight line from ``train.lr`` at 0 frames to ``train.lr_final``
     at ``train.frames`` (annealing steadies the last updates of a long run)."""
-    final = train.get("lr_final")
+    final = train.lr_final
     if final is None:
         return float(train.lr)
     share = min(frames / train.frames, 1.0)
@@ -92,7 +93,7 @@ class PenaltyWarmup(Callback):
     """Scales the contact and proximity terms (``PENALTIES``) by :func:`penalty_scale`."""
 
     def _apply(self, trainer: Trainer) -> float:
-        scale = penalty_scale(trainer.frames, trainer.cfg.train)
+        scale = penalty_scale(trainer.frames, trainer.train)
         if trainer.scenario is not None:
             trainer.scenario.scale_terms(PENALTIES, scale)
         return scale
@@ -109,7 +110,7 @@ class LearningRateSchedule(Callback):
 
     def on_batch_collected(self, trainer: Trainer, batch: TensorDictBase) -> None:
         for group in trainer.optim.param_groups:
-            group["lr"] = learning_rate(trainer.frames, trainer.cfg.train)
+            group["lr"] = learning_rate(trainer.frames, trainer.train)
 
     def on_update_end(self, trainer: Trainer, batch: TensorDictBase, row: dict) -> None:
         row["lr"] = trainer.optim.param_groups[0]["lr"]
@@ -134,8 +135,8 @@ class Logging(Callback):
     """``progress.csv``, TensorBoard (and W&B) rows, ``curriculum.csv`` and the progress bar."""
 
     def on_setup(self, trainer: Trainer) -> None:
-        cfg = trainer.cfg
-        self.bar = tqdm(total=cfg.train.frames, unit="frames", disable=not cfg.log.progress, desc=trainer.run.dir.name)
+        progress = trainer.log.progress
+        self.bar = tqdm(total=trainer.train.frames, unit="frames", disable=not progress, desc=trainer.run.dir.name)
         if trainer.scheduler is not None:
             trainer.run.transition(trainer.scheduler.transitions[0])
 
@@ -160,6 +161,6 @@ class Checkpointing(Callback):
     """``checkpoints/latest.pt`` every ``log.checkpoint_every`` iterations (written atomically)."""
 
     def on_iteration_end(self, trainer: Trainer, row: dict) -> None:
-        every = trainer.cfg.log.checkpoint_every
+        every = trainer.log.checkpoint_every
         if every and len(trainer.history) % every == 0:
             trainer.save("latest.pt")

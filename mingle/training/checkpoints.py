@@ -117,6 +117,7 @@ def load_policy(path_or_name: str | Path, env: EnvBase | None = None, device: st
     Defined in chapter 5 (CTDE).
     """
     from .config import make_training_env
+    from .schema import AlgoConfig, typed
 
     data = load_checkpoint(path_or_name)
     cfg = OmegaConf.create(data["config"])
@@ -129,6 +130,6 @@ def load_policy(path_or_name: str | Path, env: EnvBase | None = None, device: st
             f"checkpoint {path_or_name!s} expects observations of size {data['obs_dim']} but this env gives "
             f"{obs_dim}: build the env with the checkpoint's options (its 'env_kwargs': {data['env_kwargs']})"
         )
-    actor = make_actor(env, cfg.algo, deterministic=True)
+    actor = make_actor(env, typed(AlgoConfig, cfg.algo), deterministic=True)
     actor.load_state_dict(data["actor"])
     return actor.to(device)

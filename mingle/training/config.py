@@ -1,18 +1,35 @@
-"""Experiment configuration: Hydra's compose over the package's YAML (``mingle/configs``)."""
+"""Experiment configuration: Hydra's compose over the package's YAML (``mingle/configs``),
+typed and checked by the schemas of :mod:`mingle.training.schema`."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import fields
 
 import torch
 from hydra import compose, initialize_config_module
 from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import ConfigAttributeError, ConfigKeyError, ValidationError
 from torchrl.envs import EnvBase, RewardSum, StepCounter, TransformedEnv
 from torchrl.envs.libs.vmas import VmasEnv
 
+from ..curriculum import stage_env
 from ..env import make_env
+from ..world.config import WorldConfig
+from .schema import (
+    CLOSED,
+    AlgoConfig,
+    CurriculumConfig,
+    LogConfig,
+    Parts,
+    TrainConfig,
+    explain,
+    not_an_option,
+    typed,
+    typed_env,
+)
 
 #: Overrides that restore the kit's learning signal from before it was fixed (the horizon as a
 #: terminal, ``progress = 10 (d_prev - d)``, no time left in the state), for comparisons;
@@ -38,7 +55,8 @@ def config(overrides: Sequence[str] = ()) -> DictConfig:
 
     ``mingle.config(["env.layout=intersection", "algo=ippo", "train.frames=300000"])``
     composes ``config.yaml`` with its groups (``env``, ``algo``, ``experiment``) exactly as
-    ``python -m mingle train ...`` does, then checks every value.
+    ``python -m mingle train ...`` does, then checks every value. Its parts are typed
+    (:mod:`mingle.training.schema`): ``OmegaConf.get_type(cfg.train)`` is ``TrainConfig``.
 
     >>> cfg = config(["algo=ippo", "train.frames=300000"])
     >>> cfg.algo.critic, cfg.train.frames, cfg.env.layout
@@ -53,75 +71,78 @@ def config(overrides: Sequence[str] = ()) -> DictConfig:
     with initialize_config_module(config_module="mingle.configs", version_base="1.3"):
         try:
             cfg = compose(config_name="config", overrides=list(overrides))
-        except HydraException as err:  # e.g. algo=dqn: say what exists, without Hydra's search path
-            lines = str(err).split("\nConfig search path:")[0].splitlines()
-            message = " ".join(line.strip() for line in lines if line.strip())
-            raise ValueError(f"{message} (overrides: {list(overrides)})") from None
+        except HydraException as err:
+            raise ValueError(f"{_composition_error(err)} (overrides: {list(overrides)})") from None
     check_config(cfg)
     return cfg
 
 
-def _positive_int(cfg: DictConfig, key: str) -> None:
-    value = OmegaConf.select(cfg, key)
-    if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-        raise ValueError(f"{key} must be a positive integer, got {value!r}")
+def _composition_error(err: HydraException) -> str:
+    """Hydra's error in one line: the key, the value and what it allows where a typed part
+    rejected it (a wrong type, a key it does not have), else Hydra's words without its search
+    path (e.g. ``algo=dqn``: the choices there are)."""
+    cause = err.__cause__
+    part = getattr(cause, "object_type", None)
+    if isinstance(cause, (ConfigAttributeError, ConfigKeyError)) and part in CLOSED:  # train.lrr=1
+        return not_an_option(part, cause.key)
+    if isinstance(cause, ValidationError):  # train.epochs=1.5, train.lr=abc
+        return explain(cause)
+    lines = str(err).split("\nConfig search path:")[0].splitlines()
+    return " ".join(line.strip() for line in lines if line.strip())
 
 
-def _in_range(cfg: DictConfig, key: str, low: float, high: float, open_low: bool = False) -> None:
-    value = OmegaConf.select(cfg, key)
-    ok = isinstance(value, (int, float)) and (low < value if open_low else low <= value) and value <= high
-    if not ok:
-        bracket = "(" if open_low else "["
-        raise ValueError(f"{key} must be in {bracket}{low}, {high}], got {value!r}")
+def check_config(cfg: DictConfig) -> Parts:
+    """Raise ``ValueError`` naming the first key whose value is not allowed; return the typed parts.
 
-
-def check_config(cfg: DictConfig) -> None:
-    """Raise ``ValueError`` naming the first key whose value is out of range."""
-    for key in ("train.frames", "train.frames_per_batch", "train.epochs", "train.minibatch_size", "env.num_envs"):
-        _positive_int(cfg, key)
-    t = cfg.train
-    if t.minibatch_size > t.frames_per_batch:
+    Each part is checked by its dataclass (:mod:`mingle.training.schema`), the Mingle world's
+    options, the experiment's and each curriculum stage's, by :class:`WorldConfig`; here
+    only what spans parts.
+    """
+    parts = Parts(
+        train=typed(TrainConfig, cfg.train),
+        algo=typed(AlgoConfig, cfg.algo),
+        log=typed(LogConfig, cfg.log),
+        env=typed_env(cfg.env),
+        curriculum=typed(CurriculumConfig, cfg.get("curriculum") or {}),
+    )
+    t, env, algo = parts.train, parts.env, parts.algo
+    if t.frames_per_batch % env.num_envs:
         raise ValueError(
-            f"train.minibatch_size ({t.minibatch_size}) must be <= train.frames_per_batch ({t.frames_per_batch})"
+            f"train.frames_per_batch ({t.frames_per_batch}) must be a multiple of env.num_envs ({env.num_envs})"
         )
-    if t.frames_per_batch % cfg.env.num_envs:
+    if env.kind == "vmas" and algo.critic == "centralised" and algo.critic_input in ("state", "pooled"):
         raise ValueError(
-            f"train.frames_per_batch ({t.frames_per_batch}) must be a multiple of env.num_envs ({cfg.env.num_envs})"
-        )
-    if t.frames < t.frames_per_batch:
-        raise ValueError(f"train.frames ({t.frames}) must be >= train.frames_per_batch ({t.frames_per_batch})")
-    _in_range(cfg, "train.lr", 0.0, 1.0, open_low=True)
-    episodes = cfg.log.get("eval_episodes", 0)
-    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 0:
-        raise ValueError(f"log.eval_episodes must be an integer >= 0 (0: no final evaluation), got {episodes!r}")
-    if cfg.train.get("lr_final") is not None:
-        _in_range(cfg, "train.lr_final", 0.0, 1.0)
-    _in_range(cfg, "train.gamma", 0.0, 1.0, open_low=True)
-    _in_range(cfg, "train.lmbda", 0.0, 1.0)
-    _in_range(cfg, "train.clip_epsilon", 0.0, 1.0, open_low=True)
-    _in_range(cfg, "train.entropy_coeff", 0.0, 1.0)
-    _in_range(cfg, "train.penalty_warmup", 0.0, 1.0)
-    _in_range(cfg, "train.penalty_start", 0.0, 1.0)
-    _in_range(cfg, "train.max_grad_norm", 0.0, float("inf"), open_low=True)
-    if cfg.train.critic_loss not in ("l2", "l1", "smooth_l1"):
-        raise ValueError(f"train.critic_loss must be 'l2', 'l1' or 'smooth_l1', got {cfg.train.critic_loss!r}")
-    if cfg.env.kind not in ("mingle", "vmas"):
-        raise ValueError(f"env.kind must be 'mingle' or 'vmas', got {cfg.env.kind!r}")
-    if cfg.algo.critic not in ("centralised", "local"):
-        raise ValueError(f"algo.critic must be 'centralised' or 'local', got {cfg.algo.critic!r}")
-    if cfg.algo.critic_input not in ("state", "observations", "pooled"):
-        raise ValueError(
-            f"algo.critic_input must be 'state', 'observations' or 'pooled', got {cfg.algo.critic_input!r}"
-        )
-    if cfg.env.kind == "vmas" and cfg.algo.critic == "centralised" and cfg.algo.critic_input in ("state", "pooled"):
-        raise ValueError(
-            f"algo.critic_input={cfg.algo.critic_input!r} reads the Mingle world's global 'state', which VMAS "
+            f"algo.critic_input={algo.critic_input!r} reads the Mingle world's global 'state', which VMAS "
             "scenarios do not have: set algo.critic_input=observations"
         )
+    if isinstance(cfg.seed, bool) or not isinstance(cfg.seed, int):
+        raise ValueError(f"seed must be an integer, got {cfg.seed!r}")
     try:
         torch.device(cfg.device)
-    except RuntimeError:
+    except (RuntimeError, TypeError):
         raise ValueError(f"device must be a torch device such as 'cpu' or 'cuda', got {cfg.device!r}") from None
+    if env.kind == "mingle":
+        world = {k: v for k, v in env_kwargs(cfg).items() if k != "horizon_as_terminal"}  # make_env's own
+        _check_world(world, "env.")
+        for stage in parts.curriculum.curriculum().stages:
+            _check_world(stage_env(world, stage), f"curriculum stage {stage.name!r}: env.")
+    return parts
+
+
+def _check_world(options: dict, prefix: str) -> None:
+    """:class:`WorldConfig`'s checks of the world ``options``, its message led by ``prefix``
+    and the option's name."""
+    allowed = [f.name for f in fields(WorldConfig)]
+    unknown = sorted(set(options) - set(allowed))
+    if unknown:
+        raise ValueError(f"{prefix}{unknown[0]} is not an option of the Mingle world; allowed: {', '.join(allowed)}")
+    try:
+        WorldConfig.from_kwargs(options)
+    except ValueError as err:
+        message = str(err)
+        raise ValueError(
+            f"{prefix}{message}" if message.split(" ")[0] in allowed else f"{prefix[:-1]}: {message}"
+        ) from None
 
 
 def env_kwargs(cfg: DictConfig) -> dict:

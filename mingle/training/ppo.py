@@ -24,7 +24,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.modules import PopArtValueNorm
 from torchrl.objectives.multiagent import IPPOLoss, MAPPOLoss
 
-from ..curriculum import Curriculum, PromotionRule, Scheduler, stage_env
+from ..curriculum import PromotionRule, Scheduler, stage_env
 from ..env import horizon_of, make_env, scenario_of
 from ..world.metrics import summarize
 from .callbacks import (
@@ -42,6 +42,7 @@ from .config import check_config, env_kwargs, make_training_env
 from .evaluation import metric_options
 from .models import ACTION_KEY, LOG_PROB_KEY, OBS_KEY, VALUE_KEY, input_statistics, make_actor, make_critic
 from .runlog import RunLog, plot_history
+from .schema import Parts, TrainConfig
 
 __all__ = ["Callback", "TrainResult", "Trainer", "learning_rate", "penalty_scale", "train"]
 
@@ -65,14 +66,14 @@ def _run_name(cfg: DictConfig) -> str:
     return f"{world}-{cfg.algo.name}-seed{cfg.seed}-{datetime.now():%Y%m%d-%H%M%S}"
 
 
-def _episode_metrics(batch: TensorDictBase, cfg: DictConfig, horizon: int | None, options: dict) -> dict[str, float]:
-    """World metrics of the episodes in a batch (``options``: :func:`mingle.summarize`'s thresholds);
-    exact when the batch holds whole episodes."""
+def _episode_metrics(batch: TensorDictBase, env: DictConfig, horizon: int | None, options: dict) -> dict[str, float]:
+    """World metrics of the episodes in a batch of the world ``env`` configures (``options``:
+    :func:`mingle.summarize`'s thresholds); exact when the batch holds whole episodes."""
     done = batch["next", "done"]
     out = {"mean_episode_reward": float("nan")}
     if done.any():
         out["mean_episode_reward"] = batch["next", "agents", "episode_reward"][done.squeeze(-1)].mean().item()
-    if cfg.env.kind != "mingle":
+    if env.kind != "mingle":
         return out
     info = batch["next", "agents", "info"]
     episodes = done.sum().item()
@@ -81,7 +82,7 @@ def _episode_metrics(batch: TensorDictBase, cfg: DictConfig, horizon: int | None
             total = info[key].sum().item()
             out[f"return_{key[7:]}"] = total / (episodes * info[key].shape[-2]) if episodes else math.nan
     b, t = batch.batch_size
-    if horizon and t % horizon == 0 and not OmegaConf.select(cfg, "env.terminate_on_success", default=False):
+    if horizon and t % horizon == 0 and not env.get("terminate_on_success", False):
         batch = batch.reshape(b, t // horizon, horizon).flatten(0, 1)  # whole, aligned episodes
     return {**out, **summarize(batch, **options)}
 
@@ -115,19 +116,18 @@ def _build(env, cfg: DictConfig, obs_norm, state_norm):
     return actor, critic, loss, torch.optim.Adam(loss.parameters(), lr=t.lr)
 
 
-def _stages(cfg: DictConfig) -> tuple[list[DictConfig], Scheduler | None]:
+def _stages(cfg: DictConfig, parts: Parts) -> tuple[list[DictConfig], Scheduler | None]:
     """One config per stage (the experiment's own when there is no curriculum)."""
-    spec = OmegaConf.to_container(cfg.curriculum, resolve=True) if "curriculum" in cfg else None
-    if not spec or not spec.get("stages"):
+    if not parts.curriculum.stages:
         return [cfg], None
-    if cfg.env.kind != "mingle":
+    if parts.env.kind != "mingle":
         raise ValueError("a curriculum needs the Mingle world (env.kind=mingle)")
-    curriculum = Curriculum.from_dict(spec)
-    counts = {s.env.get("n_agents", cfg.env.n_agents) for s in curriculum.stages}
-    if len(counts) > 1 and cfg.algo.critic == "centralised" and cfg.algo.critic_input != "pooled":
+    curriculum, algo = parts.curriculum.curriculum(), parts.algo
+    counts = {s.env.get("n_agents", parts.env.n_agents) for s in curriculum.stages}
+    if len(counts) > 1 and algo.critic == "centralised" and algo.critic_input != "pooled":
         raise ValueError(
             f"curriculum {curriculum.name!r} changes the number of robots {sorted(counts)}, but "
-            f"algo.critic_input={cfg.algo.critic_input!r} fixes it: set algo.critic_input=pooled"
+            f"algo.critic_input={algo.critic_input!r} fixes it: set algo.critic_input=pooled"
         )
     out = []
     for stage in curriculum.stages:
@@ -146,11 +146,14 @@ class Trainer:
     its loss rebuilt around the carried weights, a replay buffer and a collector). Every
     iteration calls the callbacks (:mod:`mingle.training.callbacks`): the built-in step-size
     schedule, penalty warm-up, curriculum, logging and checkpointing, then the user's own.
+    Callbacks read the typed parts (:mod:`mingle.training.schema`) as ``trainer.train``,
+    ``trainer.algo`` and ``trainer.log``, the whole configuration as ``trainer.cfg``.
     """
 
     def __init__(self, cfg: DictConfig, callbacks=(), promotion_rule: PromotionRule | None = None) -> None:
-        check_config(cfg)
-        self.cfg, self.t, self.device = cfg, cfg.train, torch.device(cfg.device)
+        self.cfg, self.parts = cfg, check_config(cfg)  # the typed parts: train, algo, log, env, curriculum
+        self.train, self.algo, self.log = self.parts.train, self.parts.algo, self.parts.log
+        self.device = torch.device(cfg.device)
         self.promotion_rule, self.user_callbacks = promotion_rule, list(callbacks)
         self.frames, self.stage, self.history = 0, 0, []
         self.collector, self.promoted, self.stop = None, False, False
@@ -167,7 +170,7 @@ class Trainer:
             callback.on_setup(self)
 
     def _setup_task(self) -> None:
-        self.stage_cfgs, self.scheduler = _stages(self.cfg)
+        self.stage_cfgs, self.scheduler = _stages(self.cfg, self.parts)
         if self.scheduler is not None and self.promotion_rule is not None:
             self.scheduler.rule = self.promotion_rule
         self.scfg = self.stage_cfgs[0]
@@ -175,11 +178,11 @@ class Trainer:
 
     def _setup_algorithm(self) -> None:
         self.obs_norm = self.state_norm = None
-        if self.cfg.algo.normalise_obs:
+        if self.algo.normalise_obs:
             self.obs_norm, self.state_norm = input_statistics(self.env, seed=self.cfg.seed)
         self.actor, self.critic, self.loss, self.optim = _build(self.env, self.cfg, self.obs_norm, self.state_norm)
-        if self.t.init:
-            self._load_init(self.t.init)
+        if self.train.init:
+            self._load_init(self.train.init)
 
     def _load_init(self, path) -> None:
         """Continue from a checkpoint: its weights and its input statistics."""
@@ -191,19 +194,18 @@ class Trainer:
         if start["obs_dim"] != self.env.observation_spec[OBS_KEY].shape[-1]:
             raise ValueError(f"train.init {path}: observation size {start['obs_dim']} does not fit this world")
         self.actor.load_state_dict(start["actor"])
-        if self.t.get("init_critic", True):
+        if self.train.init_critic:
             try:
                 self.critic.load_state_dict(start["critic"])
             except RuntimeError as err:
                 raise ValueError(
-                    f"train.init {path}: its critic does not fit algo.critic_input={self.cfg.algo.critic_input!r}; "
+                    f"train.init {path}: its critic does not fit algo.critic_input={self.algo.critic_input!r}; "
                     "set train.init_critic=false to start the critic afresh"
                 ) from err
 
     def _setup_logger(self) -> None:
-        self.run = RunLog(
-            Path(self.cfg.log.dir) / _run_name(self.cfg), self.cfg
-        )  # a failing logger leaves nothing open
+        folder = Path(self.log.dir) / _run_name(self.cfg)  # before the collector: a failing logger leaves nothing open
+        self.run = RunLog(folder, self.log, OmegaConf.to_yaml(self.cfg, resolve=True))
 
     def _default_callbacks(self) -> list[Callback]:
         self.logging = Logging()
@@ -232,15 +234,15 @@ class Trainer:
         for callback in self.callbacks:
             callback.on_stage_start(self)
         self.buffer = ReplayBuffer(  # per stage: its storage takes the shape of the first batch
-            storage=LazyTensorStorage(self.t.frames_per_batch, device=self.device),
+            storage=LazyTensorStorage(self.train.frames_per_batch, device=self.device),
             sampler=SamplerWithoutReplacement(),
-            batch_size=self.t.minibatch_size,
+            batch_size=self.train.minibatch_size,
         )
         self.collector = Collector(
             self.env,
             self.actor,
-            frames_per_batch=self.t.frames_per_batch,
-            total_frames=self.t.frames - self.frames,
+            frames_per_batch=self.train.frames_per_batch,
+            total_frames=self.train.frames - self.frames,
             device=self.device,
             storing_device=self.device,
             exploration_type=ExplorationType.RANDOM,
@@ -260,10 +262,11 @@ class Trainer:
     def _iteration(self, batch: TensorDictBase, collect_fps: float) -> None:
         for callback in self.callbacks:
             callback.on_batch_collected(self, batch)
-        update = _update(batch, self.loss, self.optim, self.buffer, self.t, self.collector)
+        update = _update(batch, self.loss, self.optim, self.buffer, self.train, self.collector)
         self.frames += batch.numel()
         row = {"iteration": len(self.history), "frames": self.frames, "seconds": time.perf_counter() - self.start}
-        row.update(collect_fps=collect_fps, **update, **_episode_metrics(batch, self.scfg, self.horizon, self.metrics))
+        metrics = _episode_metrics(batch, self.scfg.env, self.horizon, self.metrics)
+        row.update(collect_fps=collect_fps, **update, **metrics)
         for callback in self.callbacks:
             callback.on_update_end(self, batch, row)
         self.history.append(row)
@@ -285,7 +288,7 @@ class Trainer:
         self._setup()
         self.start = time.perf_counter()
         try:
-            while self.frames < self.t.frames:
+            while self.frames < self.train.frames:
                 self._setup_collector()
                 self._run_stage()
                 if not self.promoted or self.stop:
@@ -309,10 +312,10 @@ class Trainer:
             **extra,
         )
         plot_history(self.history, self.run.dir / "learning_curves.png", title=self.run.dir.name)
-        if self.cfg.log.get("eval_episodes", 0) and self.scfg.env.kind == "mingle":
-            final_evaluation(checkpoint, self.cfg.log.eval_episodes, self.run.dir / "evaluation.json")
-        if self.cfg.log.gif and self.scfg.env.kind == "mingle":
-            _final_gif(self.scfg, self.actor, self.run.dir / "final.gif", self.cfg.log.gif_steps or self.horizon)
+        if self.log.eval_episodes and self.parts.env.kind == "mingle":
+            final_evaluation(checkpoint, self.log.eval_episodes, self.run.dir / "evaluation.json")
+        if self.log.gif and self.parts.env.kind == "mingle":
+            _final_gif(self.scfg, self.actor, self.run.dir / "final.gif", self.log.gif_steps or self.horizon)
         for callback in self.callbacks:
             callback.on_train_end(self)
         transitions = extra.get("curriculum", [])
@@ -386,7 +389,7 @@ def expand_team_flags(batch: TensorDictBase, shape: torch.Size) -> TensorDictBas
 DIAGNOSTICS = ("kl_approx", "clip_fraction", "explained_variance")  # as TorchRL's and CleanRL's PPO log them
 
 
-def _update(batch, loss, optim, buffer, train: DictConfig, collector) -> dict[str, float]:
+def _update(batch, loss, optim, buffer, train: TrainConfig, collector) -> dict[str, float]:
     """GAE and ``train.epochs`` passes of minibatch PPO steps on one batch: mean losses,
     diagnostics (approximate KL, clip fraction, the critic's explained variance, the gradient
     norm before clipping) and speed."""

@@ -6,23 +6,24 @@ import csv
 import math
 from pathlib import Path
 
-from omegaconf import DictConfig, OmegaConf
+from .schema import LogConfig
 
 
 class RunLog:
     """Writes one row per training iteration to ``progress.csv`` (flushed at once) and to
     TorchRL's TensorBoard logger (``tensorboard/``) and, optionally, an offline W&B run."""
 
-    def __init__(self, run_dir: Path, cfg: DictConfig) -> None:
+    def __init__(self, run_dir: Path, log: LogConfig, config_yaml: str) -> None:
+        """``log``: what to write; ``config_yaml``: the resolved configuration, kept as ``config.yaml``."""
         self.dir = Path(run_dir)
         self.dir.mkdir(parents=True, exist_ok=True)
-        (self.dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+        (self.dir / "config.yaml").write_text(config_yaml)
         self.loggers = []
-        if cfg.log.tensorboard:
+        if log.tensorboard:
             from torchrl.record.loggers import TensorboardLogger
 
             self.loggers.append(TensorboardLogger(exp_name="tensorboard", log_dir=str(self.dir)))
-        if cfg.log.wandb:
+        if log.wandb:
             try:
                 from torchrl.record.loggers import WandbLogger
 
@@ -32,7 +33,7 @@ class RunLog:
             except ImportError as err:
                 raise ValueError("log.wandb=true needs the wandb package: pip install wandb") from err
         (self.dir / "curriculum.csv").unlink(missing_ok=True)  # a rerun into the same folder starts afresh
-        self._csv = open(self.dir / "progress.csv", "w", newline="") if cfg.log.csv else None
+        self._csv = open(self.dir / "progress.csv", "w", newline="") if log.csv else None
         self._writer = None
 
     def log(self, row: dict[str, float]) -> None:

@@ -1,5 +1,8 @@
 # The Mingle world. Every key except kind, num_envs and max_steps is passed to
 # mingle.make_env; any other WorldConfig field can be added with "+env.<field>=...".
+defaults:
+  - /schema/env/mingle@_here_   # its types and checks (mingle/training/schema.py)
+  - _self_
 kind: mingle
 layout: doors
 n_agents: 4

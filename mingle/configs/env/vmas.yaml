@@ -1,5 +1,8 @@
 # Any VMAS built-in scenario, for comparisons with the reference tutorial.
 # Extra scenario arguments: "+env.<name>=<value>".
+defaults:
+  - /schema/env/vmas@_here_   # its types and checks (mingle/training/schema.py)
+  - _self_
 kind: vmas
 scenario: navigation
 n_agents: 3

@@ -1,0 +1,310 @@
+"""The typed parts of the experiment configuration: Hydra structured configs with their checks.
+
+Each part of ``mingle/configs/config.yaml`` has a dataclass here (``train``: :class:`TrainConfig`,
+``algo``: :class:`AlgoConfig`, ``log``: :class:`LogConfig`, ``env``: :class:`MingleEnvConfig` or
+:class:`VmasEnvConfig`, ``curriculum``: :class:`CurriculumConfig`), registered in Hydra's
+ConfigStore as the schema the YAML is merged into, so composing converts every value to its
+field's type or names the key it cannot convert. The YAML keeps the values and their comments;
+a dataclass says what each key allows: a :class:`Rule` beside the field, checked by
+``__post_init__`` when :func:`typed` turns a part into its dataclass. The world's own options
+(``+env.<option>``) are checked by :class:`mingle.world.config.WorldConfig`.
+
+>>> from mingle import config
+>>> cfg = config(["train.lr=3e-4"])
+>>> OmegaConf.get_type(cfg.train).__name__, typed(TrainConfig, cfg.train).lr
+('TrainConfig', 0.0003)
+>>> typed(TrainConfig, {**cfg.train, "lr": float("nan")})
+Traceback (most recent call last):
+...
+ValueError: train.lr must be in (0.0, 1.0], got nan
+"""
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, fields
+from typing import Any, ClassVar
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, OmegaConf
+from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
+
+from ..curriculum import Curriculum
+from .models import ACTIVATIONS
+
+
+@dataclass(frozen=True)
+class Rule:
+    """What a key allows: ``ok(value)`` says whether ``value`` is allowed, ``allowed`` says it in words."""
+
+    allowed: str
+    ok: Callable[[Any], bool]
+
+
+def _real(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def count(minimum: int = 1) -> Rule:
+    """A whole number of at least ``minimum``."""
+    words = "a positive integer" if minimum == 1 else f"an integer >= {minimum}"
+    return Rule(words, lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= minimum)
+
+
+def number(low: float, high: float = math.inf, low_open: bool = False) -> Rule:
+    """A finite number from ``low`` (excluded with ``low_open``) to ``high`` (included)."""
+    if math.isinf(high):
+        words = f"a finite number {'>' if low_open else '>='} {float(low)}"
+    else:
+        words = f"in {'(' if low_open else '['}{float(low)}, {float(high)}]"
+    return Rule(words, lambda x: _real(x) and (low < x if low_open else low <= x) and x <= high)
+
+
+def one_of(*options: str) -> Rule:
+    """One of ``options``."""
+    return Rule(f"one of {', '.join(map(repr, options))}", lambda x: x in options)
+
+
+def optional(rule: Rule) -> Rule:
+    """``rule`` or null (None)."""
+    return Rule(f"{rule.allowed} or null", lambda x: x is None or rule.ok(x))
+
+
+FLAG = Rule("true or false", lambda x: isinstance(x, bool))
+
+
+def checked(rule: Rule, default: Any = MISSING) -> Any:
+    """A field whose value must pass ``rule``; without ``default`` the YAML must set it."""
+    return field(default=default, metadata={"rule": rule})
+
+
+_TYPE_WORDS = {int: "an integer", float: "a number", bool: "true or false", str: "a string"}
+
+
+def describe(cls: type, name: str) -> str:
+    """What field ``name`` of ``cls`` allows, in words (its rule's, else its type's)."""
+    for f in fields(cls):
+        if f.name == name:
+            rule = f.metadata.get("rule")
+            kind = f.type if isinstance(f.type, type) else None
+            return rule.allowed if rule else _TYPE_WORDS.get(kind, f"of type {f.type}")
+    raise KeyError(name)
+
+
+@dataclass
+class Part:
+    """A typed part of the configuration, named ``key`` in it; ``__post_init__`` checks every
+    field against its rule and raises ``ValueError`` naming the key, the value and what is allowed."""
+
+    key: ClassVar[str] = ""
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            rule, value = f.metadata.get("rule"), getattr(self, f.name)
+            if rule is not None and not rule.ok(value):
+                raise ValueError(f"{self.key}.{f.name} must be {rule.allowed}, got {value!r}")
+
+
+@dataclass
+class TrainConfig(Part):
+    """``train``: the PPO loop (frames are team steps; see ``config.yaml`` for each key)."""
+
+    key: ClassVar[str] = "train"
+    frames: int = checked(count())
+    init: str | None = None  # keys added after the first release default to their old meaning
+    init_critic: bool = checked(FLAG, True)
+    frames_per_batch: int = checked(count())
+    epochs: int = checked(count())
+    minibatch_size: int = checked(count())
+    lr: float = checked(number(0, 1, low_open=True))
+    lr_final: float | None = checked(optional(number(0, 1)), None)
+    max_grad_norm: float = checked(number(0, low_open=True))
+    gamma: float = checked(number(0, 1, low_open=True))
+    lmbda: float = checked(number(0, 1))
+    clip_epsilon: float = checked(number(0, 1, low_open=True))
+    entropy_coeff: float = checked(number(0, 1))
+    critic_coeff: float = checked(number(0))
+    critic_loss: str = checked(one_of("l2", "l1", "smooth_l1"))
+    penalty_warmup: float = checked(number(0, 1), 0.0)
+    penalty_start: float = checked(number(0, 1), 1.0)
+    normalize_advantage: bool = checked(FLAG)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.minibatch_size > self.frames_per_batch:
+            raise ValueError(
+                f"train.minibatch_size ({self.minibatch_size}) must be <= train.frames_per_batch "
+                f"({self.frames_per_batch})"
+            )
+        if self.frames < self.frames_per_batch:
+            raise ValueError(
+                f"train.frames ({self.frames}) must be >= train.frames_per_batch ({self.frames_per_batch})"
+            )
+
+
+@dataclass
+class AlgoConfig(Part):
+    """``algo``: the actor and critic (MAPPO or IPPO)."""
+
+    key: ClassVar[str] = "algo"
+    name: str = MISSING
+    critic: str = checked(one_of("centralised", "local"))
+    critic_input: str = checked(one_of("state", "observations", "pooled"))
+    share_actor: bool = checked(FLAG)
+    share_critic: bool = checked(FLAG)
+    depth: int = checked(count(0))
+    num_cells: int = checked(count())
+    activation: str = checked(one_of(*ACTIVATIONS))
+    normalise_obs: bool = checked(FLAG)
+    value_norm: bool = checked(FLAG)
+
+
+@dataclass
+class LogConfig(Part):
+    """``log``: what the run folder receives."""
+
+    key: ClassVar[str] = "log"
+    dir: str = MISSING
+    name: str | None = None
+    csv: bool = checked(FLAG)
+    tensorboard: bool = checked(FLAG)
+    wandb: bool = checked(FLAG)
+    progress: bool = checked(FLAG)
+    gif: bool = checked(FLAG)
+    gif_steps: int | None = checked(optional(count()), None)
+    checkpoint_every: int = checked(count(0))
+    eval_episodes: int = checked(count(0), 0)
+
+
+@dataclass
+class MingleEnvConfig(Part):
+    """``env`` with ``kind: mingle``: the keys of ``env/mingle.yaml``. Every other
+    :class:`~mingle.world.config.WorldConfig` field may be added (``+env.<field>=...``);
+    the world options' values are checked by ``WorldConfig``, not here."""
+
+    key: ClassVar[str] = "env"
+    kind: str = checked(one_of("mingle"))
+    layout: Any = MISSING  # a layout name or a layout mapping
+    n_agents: int = checked(count())
+    num_envs: int = checked(count())
+    max_steps: int | None = checked(optional(count()), None)
+    robot: str = MISSING
+    n_rays: int = MISSING
+    lidar_noise_std: float = MISSING
+    lidar_dropout: float = MISSING
+    safety_filter: bool = MISSING
+    team_reward: bool = False
+    horizon_as_terminal: bool = checked(FLAG, False)
+    reward: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass
+class VmasEnvConfig(Part):
+    """``env`` with ``kind: vmas``: a VMAS scenario; other keys (``+env.<name>=...``) go to the scenario."""
+
+    key: ClassVar[str] = "env"
+    kind: str = checked(one_of("vmas"))
+    scenario: str = MISSING
+    n_agents: int = checked(count())
+    num_envs: int = checked(count())
+    max_steps: int | None = checked(optional(count()), None)
+    horizon_as_terminal: bool = checked(FLAG, False)
+
+
+ENVS: dict[str, type[Part]] = {"mingle": MingleEnvConfig, "vmas": VmasEnvConfig}
+
+
+@dataclass
+class CurriculumConfig(Part):
+    """``curriculum``: stages from easy to hard; :class:`mingle.curriculum.Curriculum` checks them."""
+
+    key: ClassVar[str] = "curriculum"
+    name: str = "custom"
+    threshold: float = 0.8
+    window: int = 3
+    min_frames: int = 0
+    stages: list[dict[str, Any]] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.curriculum()  # Curriculum and Stage raise for bad values and unknown stage options
+
+    def curriculum(self) -> Curriculum:
+        """The :class:`~mingle.curriculum.Curriculum` these keys describe."""
+        keys = ("name", "threshold", "window", "min_frames", "stages")
+        try:
+            return Curriculum.from_dict({k: getattr(self, k) for k in keys})
+        except ValueError as err:
+            message = str(err)
+            raise ValueError(message if message.startswith("curriculum") else f"curriculum: {message}") from None
+
+
+CLOSED = (TrainConfig, AlgoConfig, LogConfig, CurriculumConfig)  # the parts that take no keys beyond their fields
+
+
+@dataclass(frozen=True)
+class Parts:
+    """The typed parts of one configuration (``env`` without its extra world or scenario options)."""
+
+    train: TrainConfig
+    algo: AlgoConfig
+    log: LogConfig
+    env: MingleEnvConfig | VmasEnvConfig
+    curriculum: CurriculumConfig
+
+
+def explain(err: OmegaConfBaseException, cls: type | None = None, prefix: str = "") -> str:
+    """A one-line message for OmegaConf's ``err`` about a value of part ``cls`` (its
+    ``object_type`` where not given); ``prefix`` goes before a key that lacks its part's name."""
+    cls = cls or err.object_type
+    key = f"{prefix}{err.full_key}" if err.full_key else prefix.rstrip(".") or "the configuration"
+    if isinstance(err, MissingMandatoryValue):
+        return f"{key} has no value: set it"
+    name = str(err.key)
+    if isinstance(cls, type) and issubclass(cls, Part) and name in {f.name for f in fields(cls)}:
+        return f"{key} must be {describe(cls, name)}, got {err.value!r}"
+    return f"{key}: {(err.msg or str(err)).splitlines()[0]}"
+
+
+def not_an_option(cls: type[Part], name: str) -> str:
+    """The message for a key ``name`` that part ``cls`` does not have."""
+    return f"{cls.key}.{name} is not an option of {cls.key}; allowed: {', '.join(f.name for f in fields(cls))}"
+
+
+def typed(cls: type[Part], node: Mapping[str, Any]) -> Part:
+    """``node`` (a part of a configuration, typed or not) as the dataclass ``cls``.
+
+    Raises ``ValueError`` naming the key for a key ``cls`` does not have, a value of the wrong
+    type and a value its rule does not allow.
+    """
+    data = OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else dict(node)
+    names = [f.name for f in fields(cls)]
+    unknown = sorted(set(data) - set(names))
+    if unknown:
+        raise ValueError(not_an_option(cls, unknown[0]))
+    try:
+        return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(cls), data))
+    except OmegaConfBaseException as err:  # a value OmegaConf cannot convert to the field's type
+        raise ValueError(explain(err, cls, f"{cls.key}.")) from None
+
+
+def typed_env(node: Mapping[str, Any]) -> MingleEnvConfig | VmasEnvConfig:
+    """The ``env`` part as the dataclass of its kind, its extra options left out."""
+    kind = node.get("kind")
+    if kind not in ENVS:
+        raise ValueError(f"env.kind must be {one_of(*ENVS).allowed}, got {kind!r}")
+    cls = ENVS[kind]
+    names = {f.name for f in fields(cls)}
+    return typed(cls, {k: node[k] for k in node if k in names})
+
+
+def _register() -> None:
+    """The schemas in Hydra's ConfigStore: ``schema`` (``config.yaml``'s parts) and
+    ``schema/env/<kind>`` (``env/<kind>.yaml``)."""
+    store = ConfigStore.instance()
+    # env and seed first: the composed config keeps the key order of the YAML it comes from
+    parts = {"env": MISSING, "algo": AlgoConfig, "seed": MISSING, "device": MISSING}
+    store.store(name="schema", node={**parts, "train": TrainConfig, "log": LogConfig, "curriculum": CurriculumConfig})
+    for kind, cls in ENVS.items():
+        store.store(group="schema/env", name=kind, node=cls)
+
+
+_register()
