@@ -59,8 +59,8 @@ def test_closed_door_blocks_and_open_door_lets_through():
 def test_door_follows_its_schedule():
     env, sc = make_world(layout="doors", n_agents=1)
     sc.place(pos=[[-1.5, 0.0]])
-    sc.door_period[:] = 2.0
-    sc.door_phase[:] = 0.0  # open for t in [0, 1) s, closed in [1, 2) s
+    sc.doors.period[:] = 2.0
+    sc.doors.phase[:] = 0.0  # open for t in [0, 1) s, closed in [1, 2) s
     seen = []
     for _ in range(20):
         drive(env, 0.0, 0.0, 1)
@@ -72,23 +72,23 @@ def test_door_follows_its_schedule():
 
 def test_door_stays_open_while_a_robot_is_in_the_doorway():
     env, sc = make_world(layout="doors", n_agents=1)
-    sc.door_period[:] = 4.0
-    sc.door_phase[:] = 0.0  # scheduled open for t in [0, 2) s, closed in [2, 4) s
+    sc.doors.period[:] = 4.0
+    sc.doors.phase[:] = 0.0  # scheduled open for t in [0, 2) s, closed in [2, 4) s
     sc.place(pos=[[0.0, -0.65]], heading=[0.0])  # standing in the lower doorway
     drive(env, 0.0, 0.0, 25)  # t = 2.5 s
     assert sc.door_open[0].tolist() == [True, False]
-    assert sc.door_switch_in[0, 0].item() == 0.0  # held: it closes as soon as the doorway clears
+    assert sc.doors.switch_in[0, 0].item() == 0.0  # held: it closes as soon as the doorway clears
     drive(env, 0.22, 0.0, 10)  # drives out of the doorway
     assert sc.door_open[0, 0].item() is False
 
 
 def test_barrier_slides_sinusoidally_and_blocks():
     env, sc = make_world(layout="barrier", n_agents=1)
-    sc.bar_period[:] = 8.0
-    sc.bar_phase[:] = 0.0
+    sc.barriers.period[:] = 8.0
+    sc.barriers.phase[:] = 0.0
     sc.place(pos=[[-1.5, 0.0]])
     drive(env, 0.0, 0.0, 20)  # t = 2 s: a quarter period, the full amplitude
-    assert sc.bar_offset[0, 0].item() == pytest.approx(0.7, abs=1e-4)
+    assert sc.barriers.offset[0, 0].item() == pytest.approx(0.7, abs=1e-4)
     a, b, valid, s0 = sc.segments()
     assert a[0, s0].tolist() == pytest.approx([0.0, -0.5 + 0.7], abs=1e-4)
     entity = sc.bar_entities[0]
@@ -101,6 +101,6 @@ def test_barrier_slides_sinusoidally_and_blocks():
 
 def test_doors_differ_between_environments():
     _, sc = make_world(num_envs=64, layout="doors", n_agents=1)
-    assert sc.door_period.std().item() > 0.5
-    assert sc.door_phase.std().item() > 0.5
-    assert torch.all((sc.door_period >= 6.0) & (sc.door_period <= 10.0))
+    assert sc.doors.period.std().item() > 0.5
+    assert sc.doors.phase.std().item() > 0.5
+    assert torch.all((sc.doors.period >= 6.0) & (sc.doors.period <= 10.0))

@@ -94,7 +94,11 @@ def _pooled(n_agents: int, n_obstacles: int):
     algo = OmegaConf.create({"activation": "tanh", "num_cells": 8, "depth": 1})
     env = mingle.make_env(layout="doors_clutter", n_agents=n_agents, n_obstacles=n_obstacles, num_envs=4, seed=0)
     sc = mingle.scenario_of(env)
-    world = {"door_centres": sc.panels.mean(1), "barrier_centres": sc.bar0.mean(1), "half_size": sc.layout.half_size}
+    world = {
+        "door_centres": sc.doors.centres(),
+        "barrier_centres": sc.barriers.centres(),
+        "half_size": sc.layout.half_size,
+    }
     obs_dim = env.observation_spec["agents", "observation"].shape[-1]
     return PooledCritic(obs_dim, sc.state_parts(), algo, Standardise.identity(obs_dim), None, world, "cpu"), env, sc
 

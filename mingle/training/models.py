@@ -13,6 +13,8 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import torch
 from tensordict.nn import InteractionType, NormalParamExtractor, TensorDictModule
 from torch import Tensor, nn
@@ -21,6 +23,9 @@ from torchrl.modules import MLP, MultiAgentMLP, ProbabilisticActor, TanhNormal
 
 from ..env import STATE_KEY
 from ..world.vectors import layout, split
+
+if TYPE_CHECKING:
+    from .schema import AlgoConfig
 
 OBS_KEY = ("agents", "observation")
 ACTION_KEY = ("agents", "action")
@@ -80,9 +85,10 @@ def _mlp(n_in: int, n_out: int, n_agents: int, *, centralised: bool, share: bool
 
 
 def make_actor(
-    env: EnvBase, algo, obs_norm: Standardise | None = None, deterministic: bool = False
+    env: EnvBase, algo: AlgoConfig, obs_norm: Standardise | None = None, deterministic: bool = False
 ) -> ProbabilisticActor:
-    """The decentralised stochastic policy; ``obs_norm`` standardises its input.
+    """The decentralised stochastic policy of the ``algo`` part (``cfg.algo``, or its
+    :class:`~mingle.training.schema.AlgoConfig`); ``obs_norm`` standardises its input.
 
     It samples its actions unless ``deterministic`` (then it takes the distribution's mode);
     an exploration type set around a call (``set_exploration_type``) overrides either.
@@ -205,9 +211,10 @@ def _entity_norm(state_norm: Standardise | None, parts, name: str, size: int, de
 
 
 def make_critic(
-    env: EnvBase, algo, obs_norm: Standardise | None = None, state_norm: Standardise | None = None
+    env: EnvBase, algo: AlgoConfig, obs_norm: Standardise | None = None, state_norm: Standardise | None = None
 ) -> TensorDictModule:
-    """The value network writing ``("agents", "state_value")`` [..., n_agents, 1]."""
+    """The value network of the ``algo`` part (``cfg.algo``, or its
+    :class:`~mingle.training.schema.AlgoConfig`), writing ``("agents", "state_value")`` [..., n_agents, 1]."""
     obs_dim = env.observation_spec[OBS_KEY].shape[-1]
     n_agents = env.full_action_spec_unbatched[ACTION_KEY].shape[0]
     device = env.device
@@ -247,8 +254,8 @@ def _pooled_critic(env: EnvBase, algo, obs_dim: int, obs_norm: Standardise, stat
             "algo.critic_input='pooled' reads the Mingle world's state as sets: it needs env.kind=mingle"
         ) from None
     world = {
-        "door_centres": scenario.panels.mean(1).cpu(),
-        "barrier_centres": scenario.bar0.mean(1).cpu(),
+        "door_centres": scenario.doors.centres().cpu(),
+        "barrier_centres": scenario.barriers.centres().cpu(),
         "half_size": scenario.layout.half_size,
     }
     critic = PooledCritic(obs_dim, scenario.state_parts(), algo, obs_norm, state_norm, world, device)

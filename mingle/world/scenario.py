@@ -23,6 +23,7 @@ from vmas.simulator.scenario import BaseScenario
 from vmas.simulator.utils import Color
 
 from .config import WorldConfig
+from .gates import Barriers, Doors
 from .geometry import point_segment_distance
 from .layouts import Rect
 from .metrics import StepView, blocked_flags, idle_flags, merge, stall_clock
@@ -44,7 +45,6 @@ METRIC_KEYS = (
     "success",
 )
 _CLEARANCE = 0.02  # m kept free between a spawned body and any wall
-_PARK = 1000.0  # m: where an open door's panel waits, far outside every arena
 
 
 def _slots(rect: Rect, radius: float, pitch: float, walls: Tensor, half: tuple[float, float]) -> tuple[Tensor, Tensor]:
@@ -72,6 +72,15 @@ def _slots(rect: Rect, radius: float, pitch: float, walls: Tensor, half: tuple[f
     clear = point_segment_distance(probes, walls[:, 0], walls[:, 1]).amin(-1).view(len(centres), -1).amin(-1)
     keep = clear >= edge
     return centres[keep], jitter
+
+
+def _sample(centres: Tensor, jitter: Tensor, b: int, k: int) -> Tensor:
+    """[b, k, 2] positions (m): ``k`` distinct places of ``centres`` per environment, each jittered.
+
+    Draws ``torch.rand`` twice (which places, then the jitter), in that order.
+    """
+    pick = torch.rand(b, len(centres), device=centres.device).argsort(-1)[:, :k]
+    return centres[pick] + (2 * torch.rand(b, k, 2, device=centres.device) - 1) * jitter
 
 
 class MingleScenario(BaseScenario):
@@ -111,18 +120,15 @@ class MingleScenario(BaseScenario):
                 )
             )
 
+        # bodies are added walls, doors, barriers, then obstacles; segments() lists the
+        # segments in the same order, so a segment's index tells its kind
         walls = torch.tensor(self.layout.walls, dtype=torch.float32)  # [S, 2, 2]
         self.walls = walls.to(self.dev)
         self.wall_entities = self._lines(world, "wall", walls)
-        self.panels = torch.tensor([d.segment for d in self.layout.doors], dtype=torch.float32).view(-1, 2, 2)
-        self.panels = self.panels.to(self.dev)
-        self.door_entities = self._lines(world, "door", self.panels.cpu())
-        self.bar0 = torch.tensor([b.segment for b in self.layout.barriers], dtype=torch.float32).view(-1, 2, 2)
-        self.bar0 = self.bar0.to(self.dev)
-        self.bar_axis = torch.tensor([b.axis for b in self.layout.barriers], dtype=torch.float32).view(-1, 2)
-        self.bar_axis = self.bar_axis.to(self.dev)
-        self.bar_amp = torch.tensor([b.amplitude for b in self.layout.barriers], device=self.dev)
-        self.bar_entities = self._lines(world, "barrier", self.bar0.cpu())
+        self.doors = Doors(self.layout.doors, batch_dim, self.dev, cfg.door_period, cfg.door_open_fraction)
+        self.door_entities = self._lines(world, "door", self.doors.panels.cpu())
+        self.barriers = Barriers(self.layout.barriers, batch_dim, self.dev)
+        self.bar_entities = self._lines(world, "barrier", self.barriers.base.cpu())
 
         obstacles = self.layout.obstacles
         n_obs = obstacles.count if cfg.n_obstacles is None else cfg.n_obstacles
@@ -189,89 +195,89 @@ class MingleScenario(BaseScenario):
             self.obstacle_places = (centres.to(self.dev), jitter.to(self.dev))
 
     def _init_state(self, b: int) -> None:
-        d, m, dev = len(self.door_entities), len(self.bar_entities), self.dev
-        self.t = torch.zeros(b, device=dev)
+        """The per-environment episode state besides the doors' and barriers' own."""
+        dev = self.dev
+        self.t = torch.zeros(b, device=dev)  # s since the reset
         self.goals = torch.zeros(b, self.n, 2, device=dev)
         self.obs_pos = torch.zeros(b, len(self.obstacle_entities), 2, device=dev)
-        self.door_period = torch.ones(b, d, device=dev)
-        self.door_phase = torch.zeros(b, d, device=dev)
-        self.door_frac = torch.zeros(b, d, device=dev)
-        self.door_open = torch.zeros(b, d, dtype=torch.bool, device=dev)
-        self.door_switch_in = torch.zeros(b, d, device=dev)
-        self.bar_period = torch.ones(b, m, device=dev)
-        self.bar_phase = torch.zeros(b, m, device=dev)
-        self.bar_offset = torch.zeros(b, m, device=dev)
         self.time_to_goal = torch.zeros(b, self.n, device=dev)
         self.success = torch.zeros(b, dtype=torch.bool, device=dev)
         self.view: StepView | None = None
 
+    @property
+    def door_open(self) -> Tensor:
+        """[B, D] whether each door is open now; short for ``doors.open``."""
+        return self.doors.open
+
+    @property
+    def panels(self) -> Tensor:
+        """[D, 2, 2] each door's panel when closed (m); short for ``doors.panels``."""
+        return self.doors.panels
+
     # ------------------------------------------------------------------ reset
     def reset_world_at(self, env_index: int | None = None) -> None:
-        b = self.batch_dim if env_index is None else 1
-        idx = slice(None) if env_index is None else slice(env_index, env_index + 1)
-        dev = self.dev
+        """Start new episodes in every environment (``env_index=None``) or in one.
 
-        starts = torch.zeros(b, self.n, 2, device=dev)
-        goals = torch.zeros(b, self.n, 2, device=dev)
+        The random draws come in a fixed order - robots, obstacles, doors, barriers - so a
+        seed gives the same episodes whatever else changes.
+        """
+        idx = self._envs(env_index)[1]
+        self._place_robots(env_index)
+        self._place_obstacles(env_index)
+        self._place_walls(env_index)
+        self.doors.resample(idx)
+        self.barriers.resample(idx)
+        self.t[idx] = 0.0
+        self.time_to_goal[idx] = 0.0
+        self.success[idx] = False
+        self._move_gates()
+        fresh = self._measure(previous=None)
+        if env_index is None or self.view is None:
+            self.view = fresh
+        else:  # the other environments keep their episode's view (arrivals, stall clocks)
+            mask = torch.zeros(self.batch_dim, dtype=torch.bool, device=self.dev)
+            mask[env_index] = True
+            self.view = merge(mask, fresh, self.view)
+        self._publish(rewards=False)
+
+    def _envs(self, env_index: int | None) -> tuple[int, slice]:
+        """How many environments a reset covers, and the slice of them in [B, ...] tensors."""
+        if env_index is None:
+            return self.batch_dim, slice(None)
+        return 1, slice(env_index, env_index + 1)
+
+    def _place_robots(self, env_index: int | None) -> None:
+        """Random starts, goals (distinct places of their regions) and headings (rad)."""
+        b, idx = self._envs(env_index)
+        starts = torch.zeros(b, self.n, 2, device=self.dev)
+        goals = torch.zeros(b, self.n, 2, device=self.dev)
         for kind, robots, centres, jitter in self.places:
-            pick = torch.rand(b, len(centres), device=dev).argsort(-1)[:, : len(robots)]
-            where = centres[pick] + (2 * torch.rand(b, len(robots), 2, device=dev) - 1) * jitter
-            (starts if kind == "spawn" else goals)[:, robots.to(dev)] = where
-        heading = (2 * torch.rand(b, self.n, device=dev) - 1) * math.pi
+            (starts if kind == "spawn" else goals)[:, robots.to(self.dev)] = _sample(centres, jitter, b, len(robots))
+        heading = (2 * torch.rand(b, self.n, device=self.dev) - 1) * math.pi
         self.goals[idx] = goals
         for i, agent in enumerate(self.world.agents):
             self._set(agent.set_pos, starts[:, i], env_index)
             self._set(agent.set_rot, heading[:, i : i + 1], env_index)
 
-        if self.obstacle_places is not None:
-            centres, jitter = self.obstacle_places
-            k = len(self.obstacle_entities)
-            pick = torch.rand(b, len(centres), device=dev).argsort(-1)[:, :k]
-            self.obs_pos[idx] = centres[pick] + (2 * torch.rand(b, k, 2, device=dev) - 1) * jitter
-            for j, lm in enumerate(self.obstacle_entities):
-                self._set(lm.set_pos, self.obs_pos[idx][:, j], env_index)
+    def _place_obstacles(self, env_index: int | None) -> None:
+        """Random obstacle positions, distinct places of the layout's obstacle region."""
+        if self.obstacle_places is None:
+            return
+        b, idx = self._envs(env_index)
+        self.obs_pos[idx] = _sample(*self.obstacle_places, b, len(self.obstacle_entities))
+        for j, lm in enumerate(self.obstacle_entities):
+            self._set(lm.set_pos, self.obs_pos[idx][:, j], env_index)
 
+    def _place_walls(self, env_index: int | None) -> None:
+        """Walls where the layout has them; doors and barriers only turned, as :meth:`_move_gates` moves them."""
+        b = self._envs(env_index)[0]
         for lm, seg in zip(self.wall_entities, self.walls, strict=True):
             centre, rot = self._pose(seg)
             self._set(lm.set_pos, centre.expand(b, 2), env_index)
             self._set(lm.set_rot, rot.expand(b, 1), env_index)
-        for lm, seg in zip(self.door_entities, self.panels, strict=True):
+        gates = [*self.doors.panels, *self.barriers.base]
+        for lm, seg in zip([*self.door_entities, *self.bar_entities], gates, strict=True):
             self._set(lm.set_rot, self._pose(seg)[1].expand(b, 1), env_index)
-        for lm, seg in zip(self.bar_entities, self.bar0, strict=True):
-            self._set(lm.set_rot, self._pose(seg)[1].expand(b, 1), env_index)
-
-        cfg = self.cfg
-        d, m = len(self.door_entities), len(self.bar_entities)
-        if d:
-            lo = torch.tensor([(cfg.door_period or door.period)[0] for door in self.layout.doors], device=dev)
-            hi = torch.tensor([(cfg.door_period or door.period)[1] for door in self.layout.doors], device=dev)
-            frac = [
-                door.open_fraction if cfg.door_open_fraction is None else cfg.door_open_fraction
-                for door in self.layout.doors
-            ]
-            period = lo + (hi - lo) * torch.rand(b, d, device=dev)
-            self.door_period[idx] = period
-            self.door_phase[idx] = period * torch.rand(b, d, device=dev)
-            self.door_frac[idx] = torch.tensor(frac, device=dev).expand(b, d)
-            self.door_open[idx] = False
-        if m:
-            lo = torch.tensor([bar.period[0] for bar in self.layout.barriers], device=dev)
-            hi = torch.tensor([bar.period[1] for bar in self.layout.barriers], device=dev)
-            self.bar_period[idx] = lo + (hi - lo) * torch.rand(b, m, device=dev)
-            self.bar_phase[idx] = 2 * math.pi * torch.rand(b, m, device=dev)
-
-        self.t[idx] = 0.0
-        self.time_to_goal[idx] = 0.0
-        self.success[idx] = False
-        self._move_obstacles()
-        fresh = self._measure(previous=None)
-        if env_index is None or self.view is None:
-            self.view = fresh
-        else:
-            mask = torch.zeros(self.batch_dim, dtype=torch.bool, device=dev)
-            mask[env_index] = True
-            self.view = merge(mask, fresh, self.view)
-        self._publish(rewards=False)
 
     def place(self, pos=None, heading=None, goal=None, obstacles=None) -> None:
         """Put robots (and goals, obstacles) where you want them, in every environment.
@@ -310,7 +316,7 @@ class MingleScenario(BaseScenario):
             for j, lm in enumerate(self.obstacle_entities):
                 lm.set_pos(self.obs_pos[:, j], batch_index=None)
         self.time_to_goal = torch.where(self.view.arrived, self.time_to_goal, self.t[:, None])
-        self._move_obstacles()
+        self._move_gates()
         self.view = self._measure(previous=None)
         self._publish(rewards=False)
 
@@ -349,35 +355,24 @@ class MingleScenario(BaseScenario):
 
     def post_step(self) -> None:
         self.t += self.cfg.dt
-        self._move_obstacles()
+        self._move_gates()
         self.view = self._measure(previous=self.view)
         self._publish(rewards=True)
 
-    def _move_obstacles(self) -> None:
+    def _move_gates(self) -> None:
         """Doors and barriers at time ``t``; VMAS then collides robots with them."""
-        if self.door_entities:
-            phase = torch.remainder(self.t[:, None] + self.door_phase, self.door_period)
-            open_for = self.door_frac * self.door_period
-            scheduled = phase < open_for
-            opened = scheduled
-            if self.cfg.door_hold:
-                pos = self._robot_pos()
-                gap = point_segment_distance(pos, self.panels[None, :, 0], self.panels[None, :, 1])
-                occupied = (gap < self.spec.radius + _CLEARANCE).any(1)
-                opened = scheduled | (self.door_open & occupied)
-            self.door_open = opened
-            # a door held open past its schedule closes as soon as its doorway is clear
-            switch = torch.where(scheduled, open_for - phase, self.door_period - phase)
-            self.door_switch_in = torch.where(opened & ~scheduled, torch.zeros_like(switch), switch)
-            for k, lm in enumerate(self.door_entities):
-                centre = self.panels[k].mean(0)
-                parked = centre + _PARK + 10.0 * k
-                lm.set_pos(torch.where(opened[:, k : k + 1], parked, centre), batch_index=None)
-        if self.bar_entities:
-            self.bar_offset = self.bar_amp * torch.sin(2 * math.pi * self.t[:, None] / self.bar_period + self.bar_phase)
-            for k, lm in enumerate(self.bar_entities):
-                shift = self.bar_offset[:, k : k + 1] * self.bar_axis[k]
-                lm.set_pos(self.bar0[k].mean(0) + shift, batch_index=None)
+        if len(self.doors):
+            # with door_hold a door stays open while a robot's body is within its doorway
+            reach = self.spec.radius + _CLEARANCE
+            held = self.doors.occupied(self._robot_pos(), reach) if self.cfg.door_hold else None
+            self.doors.set_time(self.t, held)
+            # VMAS keeps the tensor it is given as the body's state: give each body its own
+            for lm, pos in zip(self.door_entities, self.doors.positions().unbind(1), strict=True):
+                lm.set_pos(pos.clone(), batch_index=None)
+        if len(self.barriers):
+            self.barriers.set_time(self.t)
+            for lm, pos in zip(self.bar_entities, self.barriers.positions().unbind(1), strict=True):
+                lm.set_pos(pos.clone(), batch_index=None)
 
     def _robot_pos(self) -> Tensor:
         return torch.stack([a.state.pos for a in self.world.agents], 1)
@@ -385,17 +380,12 @@ class MingleScenario(BaseScenario):
     def segments(self) -> tuple[Tensor, Tensor, Tensor, int]:
         """All segments now, [B, S, 2] ends ``a`` and ``b``, a validity mask [B, S], and the
         number of leading static walls (the rest are doors, then barriers)."""
-        b = self.batch_dim
-        a = [self.walls[None, :, 0].expand(b, -1, -1), self.panels[None, :, 0].expand(b, -1, -1)]
-        e = [self.walls[None, :, 1].expand(b, -1, -1), self.panels[None, :, 1].expand(b, -1, -1)]
-        if self.bar_entities:
-            shift = self.bar_offset.unsqueeze(-1) * self.bar_axis
-            a.append(self.bar0[None, :, 0] + shift)
-            e.append(self.bar0[None, :, 1] + shift)
-        valid = torch.ones(b, sum(x.shape[1] for x in a), dtype=torch.bool, device=self.dev)
-        s0, d = len(self.walls), len(self.door_entities)
-        valid[:, s0 : s0 + d] = ~self.door_open
-        return torch.cat(a, 1), torch.cat(e, 1), valid, s0
+        b, s0 = self.batch_dim, len(self.walls)
+        parts = [self.doors.segments(), self.barriers.segments()]
+        a = torch.cat([self.walls[None, :, 0].expand(b, -1, -1), *(p[0] for p in parts)], 1)
+        e = torch.cat([self.walls[None, :, 1].expand(b, -1, -1), *(p[1] for p in parts)], 1)
+        walls = torch.ones(b, s0, dtype=torch.bool, device=self.dev)
+        return a, e, torch.cat([walls, *(p[2] for p in parts)], 1), s0
 
     def _measure(self, previous: StepView | None) -> StepView:
         """Sense and measure everything for all environments and robots at once."""
@@ -544,14 +534,14 @@ class MingleScenario(BaseScenario):
             seen = nearest <= self.cfg.neighbour_range
             offset = torch.gather(rel, 2, j[..., None, None].expand(-1, -1, 1, 2)).squeeze(2)
             values.update(neighbour_offset=to_body(offset) * seen[..., None], neighbour_seen=seen[..., None].float())
-        if self.cfg.door_beacon and self.door_entities:  # without doors the beacon's parts stay zero
-            centres = self.panels.mean(1)  # [D, 2]
+        if self.cfg.door_beacon and len(self.doors):  # without doors the beacon's parts stay zero
+            centres = self.doors.centres()  # [D, 2]
             rel = centres[None, None] - v.pos.unsqueeze(2)  # [B, N, D, 2]
             k = torch.linalg.vector_norm(rel, dim=-1).argmin(-1)  # [B, N]
             off = torch.gather(rel, 2, k[..., None, None].expand(-1, -1, 1, 2)).squeeze(2)
             values["door_offset"] = to_body(off)
-            values["door_open"] = torch.gather(self.door_open.float(), 1, k)[..., None]
-            values["door_switch_in"] = torch.gather(self.door_switch_in, 1, k).clamp_min(0.0)[..., None]
+            values["door_open"] = torch.gather(self.doors.open.float(), 1, k)[..., None]
+            values["door_switch_in"] = torch.gather(self.doors.switch_in, 1, k).clamp_min(0.0)[..., None]
         values["time_left"] = v.time_left[:, None, None].expand(-1, self.n, 1)
         return assemble(self._obs_parts or self.observation_parts(), values, tuple(v.dist.shape))
 
@@ -564,8 +554,8 @@ class MingleScenario(BaseScenario):
     def _build_state_parts(self) -> list[Part]:
         parts = [
             Part("robots", 8, self.n, "robot"),  # x, y (m), cos, sin of heading, speed (m/s), turn rate, goal x, y
-            Part("door_open", 1, len(self.door_entities), "door"),
-            Part("barrier_offset", 1, len(self.bar_entities), "barrier"),  # m along its axis
+            Part("door_open", 1, len(self.doors), "door"),
+            Part("barrier_offset", 1, len(self.barriers), "barrier"),  # m along its axis
             Part("obstacles", 2, len(self.obstacle_entities), "obstacle"),  # x, y (m)
         ]
         if self.cfg.time_in_state:
@@ -580,7 +570,7 @@ class MingleScenario(BaseScenario):
         """Everything a centralised critic may use, [B, state_dim]; see :meth:`state_parts`."""
         robots = torch.cat([v.pos, v.heading.cos()[..., None], v.heading.sin()[..., None]], -1)
         robots = torch.cat([robots, v.speed[..., None], v.turn_rate[..., None], v.goal], -1)
-        values = {"robots": robots, "door_open": self.door_open.float(), "barrier_offset": self.bar_offset}
+        values = {"robots": robots, "door_open": self.doors.open.float(), "barrier_offset": self.barriers.offset}
         values.update(obstacles=self.obs_pos, time_left=v.time_left[:, None])
         return assemble(self._state_parts or self.state_parts(), values, (self.batch_dim,))
 
