@@ -1,7 +1,7 @@
 """Training: actor/critic builders, the PPO loop, checkpoints, evaluation."""
 
 from .checkpoints import list_pretrained, load_checkpoint, load_policy, save_checkpoint
-from .comparison import comparison_summary, plot_comparison
+from .comparison import comparison_summary, plot_comparison, plot_sensing_grid
 from .config import check_config, config, env_kwargs, make_training_env
 from .evaluation import evaluate, evaluate_episodes, without_state
 from .export import export_policy
@@ -30,6 +30,7 @@ __all__ = [
     "benchmark_results",
     "comparison_summary",
     "plot_comparison",
+    "plot_sensing_grid",
     "evaluate",
     "evaluate_episodes",
     "Interval",

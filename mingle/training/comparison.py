@@ -79,6 +79,44 @@ def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[st
     return fig
 
 
+def plot_sensing_grid(results: dict, actions: str = "mode", path: str | Path | None = None) -> Figure:
+    """A 2 x 2 of trained arms against sensing: success and collision-free rate per arm, judged
+    with clean sensing (``results["arms"]``) and noisy sensing (``results["sensed_noisy"]``), as
+    the mean over seeds with its t-interval (``benchmarks/noise_training.py`` writes such a file).
+
+    >>> fig = plot_sensing_grid(benchmark_results("noise_training"))
+    >>> [ax.get_title() for ax in fig.axes]
+    ['success rate (mode)', 'collision free rate (mode)']
+
+    Defined in chapter 9 (robust perception).
+    """
+    judged = {"clean": results["arms"], "noisy": results["sensed_noisy"]["arms"]}
+    arms = list(results["arms"])
+    fig = Figure(figsize=(9, 3.4), dpi=110)
+    for p, metric in enumerate(METRICS):
+        ax = fig.add_subplot(1, len(METRICS), p + 1)
+        for k, (sense, data) in enumerate(judged.items()):
+            rows = [data[a]["summary"][actions][metric] for a in arms]
+            means = [r["mean"] for r in rows]
+            err = [[r["mean"] - r["t_interval"][0] for r in rows], [r["t_interval"][1] - r["mean"] for r in rows]]
+            xs = [i + (k - 0.5) * 0.4 for i in range(len(arms))]
+            ax.bar(xs, means, 0.4, yerr=err, capsize=3, color=COLOURS[k], hatch=("", "//")[k], label=f"sensed {sense}")
+        ax.set_xticks(range(len(arms)), [f"trained {a}" for a in arms])
+        ax.set_ylim(0, 1.05)
+        ax.set_title(f"{metric.replace('_', ' ')} ({actions})")
+        ax.grid(axis="y", alpha=0.3)
+    fig.axes[0].legend(loc="upper right", fontsize=8)
+    n_seeds = len(results["arms"][arms[0]]["seeds"])
+    fig.suptitle(
+        f"{n_seeds} seeds per arm, {results['episodes']} episodes each; bars: mean, 95% t-interval", fontsize=9
+    )
+    fig.tight_layout()
+    if path is not None:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path)
+    return fig
+
+
 def comparison_summary(results: dict) -> str:
     """The per-arm table (mean over seeds and its t-interval, per way of acting) and the
     comparison's statements, as text.

@@ -1,0 +1,60 @@
+env:
+  kind: mingle
+  layout: pillars
+  n_agents: 2
+  num_envs: 50
+  max_steps: 200
+  robot: burger
+  n_rays: 24
+  lidar_noise_std: 0.0
+  lidar_dropout: 0.0
+  safety_filter: false
+  team_reward: false
+  horizon_as_terminal: false
+  reward: {}
+algo:
+  name: mappo
+  critic: centralised
+  critic_input: state
+  share_actor: true
+  share_critic: true
+  depth: 2
+  num_cells: 128
+  activation: tanh
+  normalise_obs: true
+  value_norm: true
+seed: 3
+device: cpu
+train:
+  frames: 600000
+  init: null
+  init_critic: true
+  frames_per_batch: 10000
+  epochs: 4
+  minibatch_size: 2500
+  lr: 0.002
+  lr_final: null
+  max_grad_norm: 1.0
+  gamma: 0.99
+  lmbda: 0.95
+  clip_epsilon: 0.2
+  entropy_coeff: 0.003
+  critic_coeff: 1.0
+  critic_loss: l2
+  penalty_warmup: 0.0
+  penalty_start: 1.0
+  normalize_advantage: true
+log:
+  dir: benchmarks/checkpoints/noise_training/clean
+  name: seed3
+  csv: true
+  tensorboard: true
+  wandb: false
+  progress: true
+  gif: false
+  gif_steps: null
+  checkpoint_every: 10
+  eval_episodes: 0
+curriculum:
+  name: none
+  stages: []
