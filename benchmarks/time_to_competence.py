@@ -9,7 +9,8 @@ time left in the critic's state, ``progress`` potential-based for gamma plus the
 ``distance`` cost; ``original`` restores the kit's earlier signal by options (horizon as
 terminal, no time in the state, ``progress = 10 (d_prev - d)``), which
 ``tests/test_original_signal.py`` checks bit for bit against the earlier kit. ``tuned`` against
-``fixed`` measures the tuning, ``fixed`` against ``original`` the signal. The goal, on the
+``fixed`` measures the tuning (``comparison``), ``fixed`` against ``original`` the signal
+(``signal_comparison``). The goal, on the
 mean over seeds: success >= 0.9 sampled and >= 0.8 by the mode, collision-free >= 0.95, within
 3M frames. Writes ``mingle/results/time_to_competence.json`` (with a ``goal`` block) and
 ``benchmarks/results/time_to_competence.png``; runs go to ``runs/time_to_competence/<arm>/seed<s>``.
@@ -23,7 +24,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from compare import cli
+from compare import cli, compare_arms
 
 from mingle.training.config import ORIGINAL_SIGNAL, UNTUNED
 
@@ -54,6 +55,9 @@ if __name__ == "__main__":
         description=__doc__.splitlines()[0],
     )
     results["goal"] = goal_block(results)
+    if {"fixed", "original"} <= set(results["arms"]):  # the signal's own effect, at the untuned step size
+        fixed, original = results["arms"]["fixed"]["seeds"], results["arms"]["original"]["seeds"]
+        results["signal_comparison"] = compare_arms("fixed", fixed, "original", original)
     RESULTS.write_text(json.dumps(results, indent=2) + "\n")
     for key, row in results["goal"].items():
         arms = ", ".join(
