@@ -129,7 +129,26 @@ def render_card(data: dict) -> str:
         summary += f"; trained for {frames(data['frames'])} frames"
         if "train_seconds" in data:
             summary += f" in {duration(data['train_seconds'])}"
-    return "\n".join(lines) + f"\n\n{summary}."
+    return "\n".join(lines) + f"\n\n{summary}." + recipe_spread(data.get("recipe"))
+
+
+def recipe_spread(recipe: dict | None) -> str:
+    """The card's seed-to-seed spread of the team's recipe, as a sentence (empty without one)."""
+    if not recipe:
+        return ""
+    seeds = ", ".join(
+        f"{s['seed']}{' (the shipped team)' if 'pretrained' in s['checkpoint'] else ''}" for s in recipe["seeds"]
+    )
+    parts = []
+    for actions in ("sampled", "mode"):
+        row = recipe["spread"][actions]["success_rate"]
+        span = "" if row["t_interval"] is None else " " + interval(row["t_interval"])
+        spread = "" if row["seed_std"] is None else f", seed standard deviation {num(row['seed_std'])}"
+        parts.append(f"{actions} {num(row['mean'])}{span}{spread}")
+    return (
+        f" Over the recipe's seeds {seeds} (`{recipe['command']}`), on the same {recipe['episodes']} "
+        f"episodes each, mean success is " + "; ".join(parts) + " (95% t-interval over seeds)."
+    )
 
 
 CURRICULUM_LABELS = {
@@ -290,9 +309,9 @@ def _arm_table(data: dict) -> list[str]:
     )
 
 
-def _difference(data: dict) -> str:
+def _difference(data: dict, key: str = "comparison") -> str:
     """The comparison's difference per way of acting, its Welch interval and the detectable difference."""
-    c = data.get("comparison")
+    c = data.get(key)
     if not c:
         return ""
     a, b = c["arms"]
@@ -391,7 +410,7 @@ def render_time_to_competence(data: dict) -> str:
         what = f"{METRICS.get(metric, metric)} {ACTIONS[actions]} ≥ {num(row['target'], '.2f')}"
         goals.append(f"{what}: " + ", ".join(verdicts))
     text = "\n".join(seeds) + "\n\nMean over seeds:\n\n" + "\n".join(_arm_table(data))
-    text += "\n\n" + _sentences(_scale(data), _difference(data))
+    text += "\n\n" + _sentences(_scale(data), _difference(data), _difference(data, "signal_comparison"))
     if goals:
         winners = [_arm(a) for a, ok in met_all.items() if ok]
         verdict = f"**met by {', '.join(winners)}**" if winners else "**missed by every arm**"
@@ -523,6 +542,45 @@ def render_reproduce(data: dict) -> str:
     return text + f" (`{data['command']}`, commit `{data['commit'][:7]}`)."
 
 
+def render_noise_training(data: dict) -> str:
+    """The 2 x 2 (trained clean or noisy x sensed clean or noisy): mean success over seeds with its
+    t-interval, sampled and by the mode; then the comparison under noisy sensing."""
+    judged = {"clean": data["arms"], "noisy": data["sensed_noisy"]["arms"]}
+    rows = []
+    for arm in data["arms"]:
+        for sense, arms in judged.items():
+            row = [f"trained {arm}", f"sensed {sense}"]
+            for actions in ("sampled", "mode"):
+                cell = arms[arm]["summary"][actions]["success_rate"]
+                row.append(f"{num(cell['mean'])} {interval(cell['t_interval'])}")
+            row.append(num(arms[arm]["summary"]["mode"]["collision_free_rate"]["mean"]))
+            rows.append(row)
+    lines = table(
+        ["recipe", "judged", "success, sampled [95% t]", "success, mode [95% t]", "collision-free, mode"],
+        ["---", "---", "---:", "---:", "---:"],
+        rows,
+    )
+    seeds = len(data["arms"]["clean"]["seeds"])
+    statement = data["sensed_noisy"]["comparison"]["mode"]["statement"]
+    return "\n".join(lines) + (
+        f"\n\n{seeds} seeds per recipe, {frames(data['frames_per_run'])} frames per run, "
+        f"{data['episodes']} episodes per seed and sensing. Sensed noisy, by the mode: {statement}."
+    )
+
+
+def render_book_build(data: dict | None) -> str:
+    """How long ``make book`` took from scratch and with nothing changed (``benchmarks/book_build.py``)."""
+    if data is None:
+        return "Not measured yet: `python benchmarks/book_build.py` writes `mingle/results/book_build.json`."
+    fresh, cached = data["fresh"], data["cached"]
+    return (
+        f"`{fresh['command']}` (every chapter executed at its full budget, {fresh['notebooks_cached']} notebooks): "
+        f"{duration(fresh['wall_s'])}; `{cached['command']}` straight after, nothing changed: "
+        f"{cached['wall_s']:,.0f} s. Measured by `{data['command']}` on {data['machine']}, commit "
+        f"`{data['commit'][:7]}`, {data['conditions']}."
+    )
+
+
 # name -> (loader, renderer)
 BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "doors-4": (lambda: card("doors-4"), render_card),
@@ -540,6 +598,8 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "throughput": (lambda: mingle.benchmark_results("throughput"), render_throughput),
     "reproduce_mappo_vs_ippo": (lambda: mingle.benchmark_results("reproduce_mappo_vs_ippo"), render_reproduce),
     "parity_navigation": (lambda: mingle.benchmark_results("parity_navigation"), render_parity),
+    "noise_training": (lambda: mingle.benchmark_results("noise_training"), render_noise_training),
+    "book_build": (lambda: optional_results("book_build"), render_book_build),
 }
 
 

@@ -1,0 +1,196 @@
+"""The shipped teams' recipes, one command each: train a seed, or write a team's card.
+
+A recipe is a chain of runs, each continuing the last one's checkpoint with ``train.init``
+(``train.init`` takes the actor, the critic and the input statistics, not the optimiser). Both
+shipped teams were trained under the kit's earlier learning signal and step size, so every
+step pins ``ORIGINAL_SIGNAL`` and ``UNTUNED`` (``mingle/training/config.py``): the recipe is the
+one that made the shipped team, run with today's code.
+
+    python benchmarks/teams.py train doors-4 --seed 1        # benchmarks/checkpoints/teams/doors-4/seed1/<step>
+    python benchmarks/teams.py card doors-4 --seeds 0 1 2    # 600 unseen episodes per seed
+
+``train`` skips the steps whose run has finished (``checkpoints/final.pt``) and trains an
+unfinished one again from its start, so an interrupted recipe loses at most one step.
+``card`` evaluates the shipped team on ``--episodes`` episodes with seeds training never used
+(10,000 onwards; sampled actions and the mode; success with its 95% Wilson interval) and each
+listed recipe seed's final policy on the same episodes, and writes the seed-to-seed spread
+(mean, standard deviation and t-interval over seeds) into ``mingle/pretrained/<team>.json``.
+Seed 0 of a recipe is the shipped team itself unless ``<runs>/<team>/seed0`` exists.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+from pathlib import Path
+
+import torch
+from compare import ACTIONS, check_run, evaluate_checkpoint, git_commit, machine
+
+import mingle
+from mingle.training.config import ORIGINAL_SIGNAL, UNTUNED
+
+PRETRAINED = Path(__file__).resolve().parents[1] / "mingle" / "pretrained"
+EARLIER = [*UNTUNED, *ORIGINAL_SIGNAL]
+HARDEST = [
+    "env.layout=doors_clutter",
+    "env.n_agents=6",
+    "+env.n_obstacles=2",
+    "env.lidar_noise_std=0.01",
+    "env.num_envs=120",
+    "algo.critic_input=pooled",
+    "train.frames_per_batch=54000",
+    "train.minibatch_size=5400",
+]
+# step name -> overrides; "{init}" is the previous step's final checkpoint, "{doors-4}" the
+# final checkpoint of the same seed's doors-4 recipe (the shipped team for seed 0).
+RECIPES: dict[str, list[tuple[str, list[str]]]] = {
+    "doors-4": [
+        ("stage1", [*EARLIER]),
+        ("stage2", [*EARLIER, "train.init={init}"]),
+    ],
+    "curriculum-doors-6": [
+        (
+            "cd6-a",
+            [
+                *EARLIER,
+                "curriculum=from_doors4_3obstacles",
+                "train.init={doors-4}",
+                "train.init_critic=false",
+                "env.max_steps=300",
+                "env.num_envs=200",
+                "train.frames_per_batch=60000",
+                "train.minibatch_size=6000",
+                "train.frames=600000",
+            ],
+        ),
+        ("cd6-b", [*EARLIER, "curriculum=from_doors4_3obstacles", "train.init={init}", "train.frames=540000"]),
+        ("cd6-c", [*EARLIER, "curriculum=from_doors4", "train.init={init}", "train.frames=6480000"]),
+        ("final", [*EARLIER, *HARDEST, "train.init={init}", "train.frames=11880000", "train.lr_final=0"]),
+    ],
+}
+STEP_SEED = {"curriculum-doors-6": {"final": 1}}  # the shipped chain's last run used seed 1 for seed 0
+
+
+def seed_dir(runs: Path, team: str, seed: int) -> Path:
+    return runs / team / f"seed{seed}"
+
+
+def final_of(runs: Path, team: str, seed: int) -> Path:
+    """The final checkpoint of a seed's recipe (the shipped team for seed 0 when none was trained)."""
+    step = RECIPES[team][-1][0]
+    path = seed_dir(runs, team, seed) / step / "checkpoints" / "final.pt"
+    if seed == 0 and not path.is_file():
+        return PRETRAINED / f"{team}.pt"
+    return path
+
+
+def step_overrides(team: str, step: str, template: list[str], seed: int, runs: Path, init: Path | None) -> list[str]:
+    fill = {"{init}": str(init), "{doors-4}": str(final_of(runs, "doors-4", seed))}
+    overrides = []
+    for item in template:
+        for key, value in fill.items():
+            item = item.replace(key, value)
+        overrides.append(item)
+    folder = seed_dir(runs, team, seed)
+    step_seed = seed + STEP_SEED.get(team, {}).get(step, 0)
+    return [*overrides, f"seed={step_seed}", f"log.dir={folder}", f"log.name={step}", "log.gif=false"]
+
+
+def train(team: str, seed: int, runs: Path) -> Path:
+    """Run the recipe's steps for ``seed``, skipping finished ones; the last step's checkpoint."""
+    init = None
+    for step, template in RECIPES[team]:
+        overrides = step_overrides(team, step, template, seed, runs, init)
+        final = seed_dir(runs, team, seed) / step / "checkpoints" / "final.pt"
+        if final.is_file():
+            check_run(final.parent.parent, overrides)
+            print(f"{team} seed {seed} {step}: finished run reused", flush=True)
+        else:
+            mingle.train(mingle.config(overrides))
+            print(f"{team} seed {seed} {step}: trained", flush=True)
+        init = final
+    return init
+
+
+def _spread(values: list[float]) -> dict:
+    out = {"values": values, "mean": statistics.fmean(values), "seed_std": None, "t_interval": None}
+    if len(values) >= 2:
+        t = mingle.t_interval(values)
+        out |= {"seed_std": statistics.stdev(values), "t_interval": [t.low, t.high]}
+    return out
+
+
+def card(team: str, seeds: list[int], runs: Path, episodes: int, eval_seed: int, command: str) -> dict:
+    """Evaluate the shipped team and the recipe seeds on the same unseen episodes; update its card."""
+    path = PRETRAINED / f"{team}.json"
+    data = json.loads(path.read_text())
+    world = mingle.load_checkpoint(PRETRAINED / f"{team}.pt")["env_kwargs"]
+    shipped = evaluate_checkpoint(PRETRAINED / f"{team}.pt", episodes, eval_seed, world=world)
+    data["success_wilson95"] = {}
+    for actions, key in (("mode", "evaluation"), ("sampled", "evaluation_sampled")):
+        data[key] = shipped[actions]
+        w = mingle.wilson_interval(round(shipped[actions]["success_rate"] * episodes), episodes)
+        data["success_wilson95"][actions] = [w.low, w.high]
+    per_seed = []
+    for seed in seeds:
+        final = final_of(runs, team, seed)
+        if not final.is_file():
+            raise ValueError(f"no finished recipe for {team} seed {seed} ({final}): run `teams.py train {team}`")
+        evaluation = (
+            shipped
+            if final == PRETRAINED / f"{team}.pt"
+            else evaluate_checkpoint(final, episodes, eval_seed, world=world)
+        )
+        per_seed.append({"seed": seed, "checkpoint": str(final), "evaluation": evaluation})
+        print(
+            f"{team} seed {seed}: " + ", ".join(f"{a} {evaluation[a]['success_rate']:.3f}" for a in ACTIONS), flush=True
+        )
+    data["recipe"] = {
+        "command": f"python benchmarks/teams.py train {team} --seed S",
+        "card_command": command,
+        "commit": git_commit(),
+        "machine": machine(),
+        "episodes": episodes,
+        "eval_seed": eval_seed,
+        "seeds": per_seed,
+        "spread": {
+            actions: {
+                m: _spread([s["evaluation"][actions][m] for s in per_seed])
+                for m in ("success_rate", "collision_free_rate")
+            }
+            for actions in ACTIONS
+        },
+    }
+    path.write_text(json.dumps(data, indent=2) + "\n")
+    print(f"wrote {path}")
+    return data
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("what", choices=["train", "card"])
+    parser.add_argument("team", choices=list(RECIPES))
+    parser.add_argument("--seed", type=int, default=0, help="train: the recipe's seed")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="card: the recipe seeds judged")
+    parser.add_argument(
+        "--episodes", type=int, default=600, help="card: >= 500; 600 keeps the Wilson half-width <= 0.04"
+    )
+    parser.add_argument("--eval-seed", type=int, default=10_000)
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--runs", type=Path, default=Path("benchmarks/checkpoints/teams"))
+    args = parser.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    if args.what == "train":
+        print(train(args.team, args.seed, args.runs))
+    else:
+        if args.episodes < 500:
+            parser.error(f"--episodes must be >= 500 for a card, got {args.episodes}")
+        command = "python benchmarks/teams.py " + " ".join(sys.argv[1:] if argv is None else argv)
+        card(args.team, args.seeds, args.runs, args.episodes, args.eval_seed, command)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,64 @@
+"""The shipped teams' recipes (benchmarks/teams.py): each replayed step configures training as
+the shipped team's own run did, the chain hands each step the last one's checkpoint, and
+the card's spread is computed over the listed seeds."""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import pytest
+from omegaconf import OmegaConf
+
+import mingle
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+sys.path.insert(0, str(BENCHMARKS))  # teams.py imports compare as the scripts do
+_spec = importlib.util.spec_from_file_location("teams", BENCHMARKS / "teams.py")
+teams = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(teams)
+_flat = sys.modules["compare"]._flat  # the harness's own flattening, as its check_run uses
+
+
+@pytest.mark.parametrize(("team", "step"), [("doors-4", "stage2"), ("curriculum-doors-6", "final")])
+def test_last_step_configures_training_as_the_shipped_run(team, step, tmp_path):
+    template = dict(teams.RECIPES[team])[step]
+    overrides = teams.step_overrides(team, step, template, 0, tmp_path, Path("previous.pt"))
+    wanted = _flat(OmegaConf.to_container(mingle.config(overrides), resolve=True))
+    shipped = _flat(mingle.load_checkpoint(team)["config"])
+    ignored = ("log.", "train.init")  # where it logged, and where its predecessor lay on that machine
+    shared = [k for k in wanted.keys() & shipped.keys() if not k.startswith(ignored)]
+    assert len(shared) > 30
+    differ = {k: (wanted[k], shipped[k]) for k in shared if wanted[k] != shipped[k]}
+    assert differ == {}
+    assert wanted["train.init"] == "previous.pt"
+
+
+def test_the_earlier_signal_and_step_size_are_pinned_in_every_step():
+    for team, steps in teams.RECIPES.items():
+        for step, template in steps:
+            cfg = mingle.config(teams.step_overrides(team, step, template, 0, Path("runs"), Path("x.pt")))
+            assert cfg.env.horizon_as_terminal is True, (team, step)
+            assert cfg.env.reward.distance_progress == 10.0, (team, step)
+            assert (cfg.train.lr, cfg.train.entropy_coeff) == (3e-4, 1e-2), (team, step)
+
+
+def test_seed_zero_falls_back_to_the_shipped_team_and_the_chain_uses_its_own_seed(tmp_path):
+    assert teams.final_of(tmp_path, "doors-4", 0) == teams.PRETRAINED / "doors-4.pt"
+    assert (
+        teams.final_of(tmp_path, "doors-4", 1) == tmp_path / "doors-4" / "seed1" / "stage2" / "checkpoints" / "final.pt"
+    )
+    first = dict(teams.RECIPES["curriculum-doors-6"])["cd6-a"]
+    overrides = teams.step_overrides("curriculum-doors-6", "cd6-a", first, 2, tmp_path, None)
+    assert f"train.init={teams.final_of(tmp_path, 'doors-4', 2)}" in overrides
+    assert "seed=2" in overrides
+    last = dict(teams.RECIPES["curriculum-doors-6"])["final"]
+    assert "seed=1" in teams.step_overrides("curriculum-doors-6", "final", last, 0, tmp_path, None)
+
+
+def test_spread_over_seeds():
+    spread = teams._spread([0.8, 0.9, 1.0])
+    assert spread["mean"] == pytest.approx(0.9)
+    assert spread["seed_std"] == pytest.approx(0.1)
+    low, high = spread["t_interval"]
+    assert low == pytest.approx(0.9 - 4.302653 * 0.1 / 3**0.5, abs=1e-4) and high > 1.0
+    assert teams._spread([0.5])["t_interval"] is None
