@@ -84,17 +84,31 @@ def check_run(folder: Path, overrides: Sequence[str]) -> None:
 def train_seed(
     name: str, arm: str, overrides: Sequence[str], seed: int, frames: int, runs: str | Path = "runs"
 ) -> tuple[Path, bool]:
-    """Train one arm and seed unless its run has finished: ``(final checkpoint, whether trained)``."""
+    """Train one arm and seed unless its run has finished, resuming an interrupted one:
+    ``(final checkpoint, whether trained)``."""
     args = run_overrides(overrides, seed, frames, runs, name, arm)
     folder = run_dir(runs, name, arm, seed)
+    return folder / "checkpoints" / "final.pt", train_run(folder, args)
+
+
+def train_run(folder: Path, overrides: Sequence[str]) -> bool:
+    """Make ``folder`` a finished run of ``overrides`` (which must point ``log.*`` at it):
+    nothing when it has finished (after checking its configuration), :func:`mingle.resume` when
+    its ``latest.pt`` holds a training state, else a fresh run. Whether it trained."""
     final = folder / "checkpoints" / "final.pt"
     if final.is_file():
-        check_run(folder, args)
-        return final, False
-    if folder.exists():  # unfinished: start afresh rather than continue from latest.pt
+        check_run(folder, overrides)
+        return False
+    latest = folder / "checkpoints" / "latest.pt"
+    if latest.is_file() and "resume" in mingle.load_checkpoint(latest):
+        check_run(folder, overrides)
+        print(f"{folder}: resuming from {latest}", flush=True)
+        mingle.resume(folder)
+        return True
+    if folder.exists():  # unfinished without a training state (an older kit's): start afresh
         shutil.rmtree(folder)
-    mingle.train(mingle.config(args))
-    return final, True
+    mingle.train(mingle.config(list(overrides)))
+    return True
 
 
 def evaluate_checkpoint(

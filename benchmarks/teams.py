@@ -8,14 +8,19 @@ one that made the shipped team, run with today's code.
 
     python benchmarks/teams.py train doors-4 --seed 1        # benchmarks/checkpoints/teams/doors-4/seed1/<step>
     python benchmarks/teams.py card doors-4 --seeds 0 1 2    # 600 unseen episodes per seed
+    python benchmarks/teams.py candidate doors-4-fixed --seeds 0 1  # against doors-4's card seeds
 
-``train`` skips the steps whose run has finished (``checkpoints/final.pt``) and trains an
-unfinished one again from its start, so an interrupted recipe loses at most one step.
+``train`` skips the steps whose run has finished (``checkpoints/final.pt``) and resumes an
+interrupted one from its ``checkpoints/latest.pt`` (``mingle.resume``), so an interrupted
+recipe loses at most the iterations since that step's last checkpoint.
 ``card`` evaluates the shipped team on ``--episodes`` episodes with seeds training never used
 (10,000 onwards; sampled actions and the mode; success with its 95% Wilson interval) and each
 listed recipe seed's final policy on the same episodes, and writes the seed-to-seed spread
 (mean, standard deviation and t-interval over seeds) into ``mingle/pretrained/<team>.json``.
 Seed 0 of a recipe is the shipped team itself unless ``<runs>/<team>/seed0`` exists.
+``candidate`` judges a recipe that is not shipped (``doors-4-fixed``: the ``doors-4`` recipe
+under today's defaults, the fixed signal and the tuned step size) on the episodes of a shipped
+team's card and compares its seeds with the card's recipe seeds (``mingle/results/<recipe>.json``).
 """
 
 from __future__ import annotations
@@ -27,7 +32,18 @@ import sys
 from pathlib import Path
 
 import torch
-from compare import ACTIONS, check_run, evaluate_checkpoint, git_commit, machine
+from compare import (
+    ACTIONS,
+    CONFIDENCE,
+    RESULTS,
+    ROOT,
+    compare_arms,
+    evaluate_checkpoint,
+    git_commit,
+    machine,
+    summarize_arm,
+    train_run,
+)
 
 import mingle
 from mingle.training.config import ORIGINAL_SIGNAL, UNTUNED
@@ -44,12 +60,18 @@ HARDEST = [
     "train.frames_per_batch=54000",
     "train.minibatch_size=5400",
 ]
-# step name -> overrides; "{init}" is the previous step's final checkpoint, "{doors-4}" the
-# final checkpoint of the same seed's doors-4 recipe (the shipped team for seed 0).
+# step name -> overrides; "{init}" is the previous step's final checkpoint, "{<recipe>}" (e.g.
+# "{doors-4}") the final checkpoint of the same seed's run of that recipe (the shipped team for seed 0).
 RECIPES: dict[str, list[tuple[str, list[str]]]] = {
     "doors-4": [
         ("stage1", [*EARLIER]),
         ("stage2", [*EARLIER, "train.init={init}"]),
+    ],
+    # The doors-4 recipe under today's defaults (the fixed signal and the tuned step size): the
+    # candidate to replace the shipped doors-4 (issue: ship it when it is at least as good).
+    "doors-4-fixed": [
+        ("stage1", []),
+        ("stage2", ["train.init={init}"]),
     ],
     "curriculum-doors-6": [
         (
@@ -70,6 +92,22 @@ RECIPES: dict[str, list[tuple[str, list[str]]]] = {
         ("cd6-c", [*EARLIER, "curriculum=from_doors4", "train.init={init}", "train.frames=6480000"]),
         ("final", [*EARLIER, *HARDEST, "train.init={init}", "train.frames=11880000", "train.lr_final=0"]),
     ],
+    # The shipped curriculum-doors-6 actor continued under the fixed signal: its critic no longer
+    # fits (the state and the pooled critic's input changed), so a new one starts; the step size
+    # and its fall to zero are those of the team's own last run, so that the signal is what changes.
+    "curriculum-doors-6-fixed": [
+        (
+            "fixed",
+            [
+                *UNTUNED,
+                *HARDEST,
+                "train.init={curriculum-doors-6}",
+                "train.init_critic=false",
+                "train.frames=12000000",
+                "train.lr_final=0",
+            ],
+        ),
+    ],
 }
 STEP_SEED = {"curriculum-doors-6": {"final": 1}}  # the shipped chain's last run used seed 1 for seed 0
 
@@ -88,7 +126,7 @@ def final_of(runs: Path, team: str, seed: int) -> Path:
 
 
 def step_overrides(team: str, step: str, template: list[str], seed: int, runs: Path, init: Path | None) -> list[str]:
-    fill = {"{init}": str(init), "{doors-4}": str(final_of(runs, "doors-4", seed))}
+    fill = {"{init}": str(init), **{f"{{{name}}}": str(final_of(runs, name, seed)) for name in RECIPES}}
     overrides = []
     for item in template:
         for key, value in fill.items():
@@ -99,19 +137,19 @@ def step_overrides(team: str, step: str, template: list[str], seed: int, runs: P
     return [*overrides, f"seed={step_seed}", f"log.dir={folder}", f"log.name={step}", "log.gif=false"]
 
 
-def train(team: str, seed: int, runs: Path) -> Path:
-    """Run the recipe's steps for ``seed``, skipping finished ones; the last step's checkpoint."""
+def train(team: str, seed: int, runs: Path, until: str | None = None) -> Path:
+    """Run the recipe's steps for ``seed`` (up to and including ``until``, by default all),
+    skipping finished ones; the checkpoint of the last step run."""
+    steps = [name for name, _ in RECIPES[team]]
+    if until is not None and until not in steps:
+        raise ValueError(f"until must be one of {team}'s steps {steps}, got {until!r}")
     init = None
-    for step, template in RECIPES[team]:
+    for step, template in RECIPES[team][: steps.index(until) + 1 if until else None]:
         overrides = step_overrides(team, step, template, seed, runs, init)
-        final = seed_dir(runs, team, seed) / step / "checkpoints" / "final.pt"
-        if final.is_file():
-            check_run(final.parent.parent, overrides)
-            print(f"{team} seed {seed} {step}: finished run reused", flush=True)
-        else:
-            mingle.train(mingle.config(overrides))
-            print(f"{team} seed {seed} {step}: trained", flush=True)
-        init = final
+        folder = seed_dir(runs, team, seed) / step
+        trained = train_run(folder, overrides)
+        print(f"{team} seed {seed} {step}: {'trained' if trained else 'finished run reused'}", flush=True)
+        init = folder / "checkpoints" / "final.pt"
     return init
 
 
@@ -169,22 +207,79 @@ def card(team: str, seeds: list[int], runs: Path, episodes: int, eval_seed: int,
     return data
 
 
+def candidate(name: str, team: str, seeds: list[int], runs: Path, command: str) -> dict:
+    """Judge a candidate recipe's seeds on the episodes of ``team``'s card and compare them with
+    the card's own recipe seeds (Welch over seeds); writes ``mingle/results/<name>.json`` with
+    the arms ``candidate`` and ``shipped``, in the benchmarks' results format."""
+    data = json.loads((PRETRAINED / f"{team}.json").read_text())
+    recipe = data.get("recipe")
+    if not recipe:
+        raise ValueError(f"{team}'s card has no recipe seeds to compare with: run `teams.py card {team}` first")
+    episodes, eval_seed = recipe["episodes"], recipe["eval_seed"]
+    world = mingle.load_checkpoint(PRETRAINED / f"{team}.pt")["env_kwargs"]
+
+    def entry(seed: int, checkpoint: Path, evaluation: dict | None = None) -> dict:
+        saved = mingle.load_checkpoint(checkpoint)
+        evaluation = evaluation or evaluate_checkpoint(checkpoint, episodes, eval_seed, world=world)
+        print(f"{name} seed {seed}: " + ", ".join(f"{a} {evaluation[a]['success_rate']:.3f}" for a in ACTIONS))
+        return {
+            "seed": seed,
+            "checkpoint": str(checkpoint),
+            "frames": int(saved.get("frames_total", saved.get("frames", 0))),
+            "wall_s": float(saved.get("seconds_total", saved.get("train_seconds", 0.0))),
+            "evaluation": evaluation,
+        }
+
+    arms = {"candidate": [], "shipped": []}
+    for seed in seeds:
+        final = seed_dir(runs, name, seed) / RECIPES[name][-1][0] / "checkpoints" / "final.pt"
+        if not final.is_file():
+            raise ValueError(f"no finished recipe for {name} seed {seed} ({final}): run `teams.py train {name}`")
+        arms["candidate"].append(entry(seed, final))
+    for s in recipe["seeds"]:  # judged on these very episodes when the card was written
+        checkpoint = Path(s["checkpoint"])
+        checkpoint = checkpoint if checkpoint.is_absolute() else ROOT / checkpoint
+        arms["shipped"].append(entry(s["seed"], checkpoint, s["evaluation"]))
+    results = {
+        "command": command,
+        "candidate": {"recipe": name, "steps": RECIPES[name]},
+        "shipped": {"team": team, "signal": data.get("signal"), "card_commit": recipe["commit"]},
+        "commit": git_commit(),
+        "frames_per_run": max(r["frames"] for r in arms["candidate"]),
+        "machine": machine(),
+        "episodes": episodes,
+        "eval_seed": eval_seed,
+        "confidence": CONFIDENCE,
+        "arms": {arm: {"seeds": rs, "summary": summarize_arm(rs, episodes)} for arm, rs in arms.items()},
+        "comparison": compare_arms("candidate", arms["candidate"], "shipped", arms["shipped"]),
+    }
+    out = RESULTS / f"{name}.json"
+    out.write_text(json.dumps(results, indent=1) + "\n")
+    print(f"wrote {out}")
+    return results
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("what", choices=["train", "card"])
+    parser.add_argument("what", choices=["train", "card", "candidate"])
     parser.add_argument("team", choices=list(RECIPES))
     parser.add_argument("--seed", type=int, default=0, help="train: the recipe's seed")
+    parser.add_argument("--until", default=None, help="train: stop after this step (default: the last)")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="card: the recipe seeds judged")
     parser.add_argument(
         "--episodes", type=int, default=600, help="card: >= 500; 600 keeps the Wilson half-width <= 0.04"
     )
     parser.add_argument("--eval-seed", type=int, default=10_000)
+    parser.add_argument("--against", default="doors-4", help="candidate: the shipped team whose card it is judged by")
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--runs", type=Path, default=Path("benchmarks/checkpoints/teams"))
     args = parser.parse_args(argv)
     torch.set_num_threads(args.threads)
     if args.what == "train":
-        print(train(args.team, args.seed, args.runs))
+        print(train(args.team, args.seed, args.runs, args.until))
+    elif args.what == "candidate":
+        command = "python benchmarks/teams.py " + " ".join(sys.argv[1:] if argv is None else argv)
+        candidate(args.team, args.against, args.seeds, args.runs, command)
     else:
         if args.episodes < 500:
             parser.error(f"--episodes must be >= 500 for a card, got {args.episodes}")

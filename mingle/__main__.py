@@ -7,6 +7,8 @@ python -m mingle train env.layout=intersection algo=ippo train.frames=300000 see
 python -m mingle train --multirun seed=0,1,2 algo=mappo,ippo
     a sweep through Hydra's launcher (basic: one job after another), one run folder per job
     under runs/sweeps/<time>/<overrides>; a cluster launcher is one more override
+python -m mingle train --resume RUN_DIR
+    continue an interrupted run from its checkpoints/latest.pt to its train.frames
 python -m mingle aggregate runs/sweeps/<time> --by algo.name --metric success_rate --out sweep.png
     mean-and-spread learning curves of every run folder found, grouped by a config key
 python -m mingle evaluate CHECKPOINT [env.layout=...] [--episodes 200] [--seed 10000]
@@ -108,7 +110,14 @@ def train_command(args: argparse.Namespace) -> None:
     if sweep:
         multirun([o for o in args.overrides if o not in sweep])
         return
-    result = train(config(args.overrides))
+    if args.resume is not None:
+        if args.overrides:
+            raise ValueError(f"--resume takes the run's own configuration; drop the overrides {args.overrides}")
+        from . import resume
+
+        result = resume(args.resume)
+    else:
+        result = train(config(args.overrides))
     last = result.history[-1]
     print(f"run folder: {result.run_dir}\ncheckpoint: {result.checkpoint}")
     reward = last["mean_episode_reward"]
@@ -194,6 +203,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default="runs/demo")
     p = sub.add_parser("train", help="train MAPPO/IPPO; arguments are Hydra-style overrides")
     p.add_argument("overrides", nargs="*", help="e.g. env.layout=intersection algo=ippo seed=3 (--multirun: a sweep)")
+    p.add_argument("--resume", metavar="RUN_DIR", default=None, help="continue an interrupted run from its latest.pt")
     p = sub.add_parser("aggregate", help="mean-and-spread curves of many run folders (a sweep)")
     p.add_argument("folders", nargs="+", help="run folders, or folders holding them")
     p.add_argument("--by", default="algo.name", help="config key that groups runs (e.g. algo.name, seed)")

@@ -209,6 +209,31 @@ def test_a_rerun_skips_finished_seeds_and_restarts_an_unfinished_one(first, monk
     assert len(kept) == 3 and {p: p.stat().st_mtime_ns for p in kept} == kept
 
 
+def test_an_interrupted_run_with_a_training_state_is_resumed(tmp_path, monkeypatch):
+    from mingle.training.callbacks import Callback
+
+    class Stop(Callback):
+        def on_iteration_end(self, trainer, row):
+            if len(trainer.history) == 2:
+                raise KeyboardInterrupt
+
+    args = compare.run_overrides([*ARMS["mappo"], "log.checkpoint_every=1"], 0, FRAMES, tmp_path, "tiny", "mappo")
+    folder = compare.run_dir(tmp_path, "tiny", "mappo", 0)
+    with pytest.raises(KeyboardInterrupt):
+        mingle.train(mingle.config(args), callbacks=[Stop()])
+    other = compare.run_overrides([*ARMS["ippo"], "log.checkpoint_every=1"], 0, FRAMES, tmp_path, "tiny", "mappo")
+    with pytest.raises(ValueError, match="another configuration"):
+        compare.train_run(folder, other)  # checked before it goes on
+    counter, resumed, real = Counter(mingle.train), [], mingle.resume
+    monkeypatch.setattr(mingle, "train", counter)
+    monkeypatch.setattr(mingle, "resume", lambda f: resumed.append(f) or real(f))
+    assert compare.train_run(folder, args) is True
+    assert counter.runs == [] and resumed == [folder]
+    history = mingle.load_checkpoint(folder / "checkpoints" / "final.pt")["history"]
+    assert [h["frames"] for h in history] == [320, 640, 960]
+    assert compare.train_run(folder, args) is False  # finished now: reused
+
+
 def test_a_finished_run_of_another_configuration_is_not_reused(first, monkeypatch):
     root, _, _ = first
     counter = Counter(mingle.train)

@@ -33,13 +33,23 @@ def test_last_step_configures_training_as_the_shipped_run(team, step, tmp_path):
     assert wanted["train.init"] == "previous.pt"
 
 
-def test_the_earlier_signal_and_step_size_are_pinned_in_every_step():
-    for team, steps in teams.RECIPES.items():
-        for step, template in steps:
+def test_the_earlier_signal_and_step_size_are_pinned_in_every_step_of_the_shipped_recipes():
+    for team in ("doors-4", "curriculum-doors-6"):
+        for step, template in teams.RECIPES[team]:
             cfg = mingle.config(teams.step_overrides(team, step, template, 0, Path("runs"), Path("x.pt")))
             assert cfg.env.horizon_as_terminal is True, (team, step)
             assert cfg.env.reward.distance_progress == 10.0, (team, step)
             assert (cfg.train.lr, cfg.train.entropy_coeff) == (3e-4, 1e-2), (team, step)
+
+
+def test_the_fixed_candidate_is_todays_default_configuration(tmp_path):
+    today = _flat(OmegaConf.to_container(mingle.config(["seed=3"]), resolve=True))
+    for step, template in teams.RECIPES["doors-4-fixed"]:
+        cfg = mingle.config(teams.step_overrides("doors-4-fixed", step, template, 3, tmp_path, Path("x.pt")))
+        wanted = _flat(OmegaConf.to_container(cfg, resolve=True))
+        differ = {k for k in today if not k.startswith("log.") and wanted[k] != today[k]}
+        assert differ == ({"train.init"} if step == "stage2" else set()), step
+        assert cfg.env.horizon_as_terminal is False and "distance_progress" not in cfg.env.reward
 
 
 def test_seed_zero_falls_back_to_the_shipped_team_and_the_chain_uses_its_own_seed(tmp_path):
@@ -62,3 +72,17 @@ def test_spread_over_seeds():
     low, high = spread["t_interval"]
     assert low == pytest.approx(0.9 - 4.302653 * 0.1 / 3**0.5, abs=1e-4) and high > 1.0
     assert teams._spread([0.5])["t_interval"] is None
+
+
+def test_the_curriculum_team_continues_under_the_fixed_signal_in_its_own_world(tmp_path):
+    (step, template), *more = teams.RECIPES["curriculum-doors-6-fixed"]
+    assert more == []
+    cfg = mingle.config(teams.step_overrides("curriculum-doors-6-fixed", step, template, 0, tmp_path, None))
+    assert cfg.train.init == str(teams.PRETRAINED / "curriculum-doors-6.pt") and cfg.train.init_critic is False
+    assert cfg.env.horizon_as_terminal is False and "distance_progress" not in cfg.env.reward
+    shipped = mingle.load_checkpoint("curriculum-doors-6")
+    world = {k: v for k, v in mingle.training.env_kwargs(cfg).items() if k in shipped["env_kwargs"]}
+    assert world == shipped["env_kwargs"]  # the world the team was trained and is judged in
+    old = shipped["config"]["train"]  # its last run's step size, entropy bonus and their schedule
+    assert (cfg.train.lr, cfg.train.entropy_coeff, cfg.train.lr_final) == (old["lr"], old["entropy_coeff"], 0.0)
+    assert old["lr_final"] == 0

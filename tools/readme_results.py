@@ -568,6 +568,53 @@ def render_noise_training(data: dict) -> str:
     )
 
 
+CONTROL_LABELS = {
+    "curriculum": "through the curriculum (`cd6-a` to `cd6-c`)",
+    "direct": "on the hardest stage from the first frame",
+}
+
+
+def render_doors4_control(data: dict | None) -> str:
+    """The two arms of ``benchmarks/doors4_control.py`` on the hardest stage, with Wilson
+    intervals (one seed each: no seed spread), and the difference per way of acting."""
+    if data is None:
+        return (
+            "Not measured yet: `python benchmarks/doors4_control.py --seed 1` writes "
+            "`mingle/results/doors4_control.json`."
+        )
+    rows = []
+    for arm, a in data["arms"].items():
+        (seed,) = a["seeds"]
+        s, m = seed["evaluation"]["sampled"], seed["evaluation"]["mode"]
+        rows.append(
+            [
+                f"`doors-4` {CONTROL_LABELS.get(arm, arm)}",
+                frames(seed["frames"]),
+                wilson(s["success_rate"], s["episodes"]),
+                wilson(m["success_rate"], m["episodes"]),
+                num(s["collision_free_rate"]),
+                num(s["deadlock_rate"]),
+            ]
+        )
+    lines = table(
+        ["arm", "frames", "success, sampled [95% Wilson]", "success, mode [95% Wilson]", "collision-free"]
+        + ["deadlocked"],
+        ["---", "---:", "---:", "---:", "---:", "---:"],
+        rows,
+    )
+    c = data["comparison"]
+    diff = ", ".join(f"{num(c[a]['difference'], '+.3f')} {said}" for a, said in ACTIONS.items())
+    start = data["start"]
+    summary = (
+        f"Recipe seed {start['seed']} (both arms start from its `doors-4` team, {frames(start['frames'])} frames), "
+        f"one seed per arm: the intervals are over the {data['episodes']} episodes of the hardest stage (seeds from "
+        f"{data['eval_seed']:,}) and say how well these two teams are known, not how much another seed would differ. "
+        f"Curriculum minus direct, success: {diff}. `{data['command']}`, commit `{data['commit'][:7]}`, "
+        f"{data['conditions']}."
+    )
+    return "\n".join(lines) + f"\n\n{summary}"
+
+
 def render_book_build(data: dict | None) -> str:
     """How long ``make book`` took from scratch and with nothing changed (``benchmarks/book_build.py``)."""
     if data is None:
@@ -600,6 +647,7 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "parity_navigation": (lambda: mingle.benchmark_results("parity_navigation"), render_parity),
     "noise_training": (lambda: mingle.benchmark_results("noise_training"), render_noise_training),
     "book_build": (lambda: optional_results("book_build"), render_book_build),
+    "doors4_control": (lambda: optional_results("doors4_control"), render_doors4_control),
 }
 
 

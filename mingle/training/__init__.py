@@ -6,7 +6,7 @@ from .config import check_config, config, env_kwargs, make_training_env
 from .evaluation import evaluate, evaluate_episodes, without_state
 from .export import export_policy
 from .models import Standardise, make_actor, make_critic
-from .ppo import TrainResult, train
+from .ppo import TrainResult, resume, train
 from .stats import (
     Interval,
     bootstrap_ci,
@@ -54,6 +54,7 @@ __all__ = [
     "make_critic",
     "make_training_env",
     "save_checkpoint",
+    "resume",
     "train",
     "without_state",
 ]

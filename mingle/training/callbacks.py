@@ -136,8 +136,15 @@ class Logging(Callback):
 
     def on_setup(self, trainer: Trainer) -> None:
         progress = trainer.log.progress
-        self.bar = tqdm(total=trainer.train.frames, unit="frames", disable=not progress, desc=trainer.run.dir.name)
-        if trainer.scheduler is not None:
+        self.bar = tqdm(
+            total=trainer.train.frames,
+            initial=trainer.frames,  # a resumed run starts where it stopped
+            unit="frames",
+            disable=not progress,
+            desc=trainer.run.dir.name,
+        )
+        self._frames = trainer.frames
+        if trainer.scheduler is not None and not trainer.history:  # a resumed run's folder has its transitions
             trainer.run.transition(trainer.scheduler.transitions[0])
 
     def on_iteration_end(self, trainer: Trainer, row: dict) -> None:
@@ -158,9 +165,10 @@ class Logging(Callback):
 
 
 class Checkpointing(Callback):
-    """``checkpoints/latest.pt`` every ``log.checkpoint_every`` iterations (written atomically)."""
+    """``checkpoints/latest.pt`` every ``log.checkpoint_every`` iterations (written atomically),
+    with the training state :func:`mingle.training.ppo.resume` continues from."""
 
     def on_iteration_end(self, trainer: Trainer, row: dict) -> None:
         every = trainer.log.checkpoint_every
         if every and len(trainer.history) % every == 0:
-            trainer.save("latest.pt")
+            trainer.save("latest.pt", resume=trainer.training_state())

@@ -44,7 +44,7 @@ from .models import ACTION_KEY, LOG_PROB_KEY, OBS_KEY, VALUE_KEY, input_statisti
 from .runlog import RunLog, plot_history
 from .schema import Parts, TrainConfig
 
-__all__ = ["Callback", "TrainResult", "Trainer", "learning_rate", "penalty_scale", "train"]
+__all__ = ["Callback", "TrainResult", "Trainer", "learning_rate", "penalty_scale", "resume", "train"]
 
 
 @dataclass
@@ -150,8 +150,16 @@ class Trainer:
     ``trainer.algo`` and ``trainer.log``, the whole configuration as ``trainer.cfg``.
     """
 
-    def __init__(self, cfg: DictConfig, callbacks=(), promotion_rule: PromotionRule | None = None) -> None:
+    def __init__(
+        self,
+        cfg: DictConfig,
+        callbacks=(),
+        promotion_rule: PromotionRule | None = None,
+        resume_from: dict | None = None,
+    ) -> None:
+        """``resume_from``: the ``"resume"`` entry of an interrupted run's ``latest.pt`` (see :func:`resume`)."""
         self.cfg, self.parts = cfg, check_config(cfg)  # the typed parts: train, algo, log, env, curriculum
+        self.resume_from = resume_from
         self.train, self.algo, self.log = self.parts.train, self.parts.algo, self.parts.log
         self.device = torch.device(cfg.device)
         self.promotion_rule, self.user_callbacks = promotion_rule, list(callbacks)
@@ -164,6 +172,8 @@ class Trainer:
         torch.manual_seed(self.cfg.seed)
         self._setup_task()
         self._setup_algorithm()
+        if self.resume_from is not None:
+            self._restore(self.resume_from)
         self._setup_logger()
         self.callbacks = self._default_callbacks() + self.user_callbacks
         for callback in self.callbacks:
@@ -203,9 +213,51 @@ class Trainer:
                     "set train.init_critic=false to start the critic afresh"
                 ) from err
 
+    def _restore(self, state: dict) -> None:
+        """Take up an interrupted run where its last ``latest.pt`` left it: frames, history,
+        curriculum stage, the weights with the loss's own state, Adam's moments and torch's RNG.
+        The worlds are seeded afresh (``seed`` + iterations done), so the episodes after the
+        resume point differ from those an uninterrupted run would have met."""
+        self.frames, self.history = int(state["frames"]), [dict(row) for row in state["history"]]
+        if self.scheduler is not None:
+            saved = state["scheduler"]
+            self.scheduler.index, self.scheduler.stage_start = int(saved["index"]), int(saved["stage_start"])
+            self.scheduler.success = [float(v) for v in saved["success"]]
+            self.scheduler.transitions = [dict(t) for t in saved["transitions"]]
+            self.stage = self.scheduler.index
+        self.scfg = self.stage_cfgs[self.stage]
+        self.env = make_training_env(self.scfg, seed=int(self.cfg.seed) + len(self.history))
+        self.actor, self.critic, self.loss, self.optim = _build(self.env, self.scfg, self.obs_norm, self.state_norm)
+        self.loss.load_state_dict(state["loss"])
+        self.optim.load_state_dict(state["optim"])
+        torch.set_rng_state(state["rng"])
+
+    def training_state(self) -> dict:
+        """What :meth:`_restore` needs to continue this run (``latest.pt`` keeps it under ``"resume"``)."""
+        scheduler = None
+        if self.scheduler is not None:
+            s = self.scheduler
+            scheduler = {"index": s.index, "stage_start": s.stage_start, "success": s.success}
+            scheduler["transitions"] = s.transitions
+        return {
+            "frames": self.frames,
+            "history": self.history,
+            "scheduler": scheduler,
+            "loss": self.loss.state_dict(),
+            "optim": self.optim.state_dict(),
+            "rng": torch.get_rng_state(),
+        }
+
     def _setup_logger(self) -> None:
         folder = Path(self.log.dir) / _run_name(self.cfg)  # before the collector: a failing logger leaves nothing open
-        self.run = RunLog(folder, self.log, OmegaConf.to_yaml(self.cfg, resolve=True))
+        done = self.resume_from is not None
+        self.run = RunLog(
+            folder,
+            self.log,
+            OmegaConf.to_yaml(self.cfg, resolve=True),
+            rows=self.history if done else (),
+            transitions=self.scheduler.transitions if done and self.scheduler is not None else (),
+        )
 
     def _default_callbacks(self) -> list[Callback]:
         self.logging = Logging()
@@ -286,7 +338,7 @@ class Trainer:
     def fit(self) -> TrainResult:
         """Set up, train to ``train.frames`` (or until a callback stops it), save and report."""
         self._setup()
-        self.start = time.perf_counter()
+        self.start = time.perf_counter() - (self.history[-1]["seconds"] if self.history else 0.0)
         try:
             while self.frames < self.train.frames:
                 self._setup_collector()
@@ -320,6 +372,29 @@ class Trainer:
             callback.on_train_end(self)
         transitions = extra.get("curriculum", [])
         return TrainResult(self.actor, self.critic, self.run.dir, checkpoint, self.history, transitions)
+
+
+def resume(run_dir: str | Path, promotion_rule: PromotionRule | None = None, callbacks=()) -> TrainResult:
+    """Continue an interrupted run in ``run_dir`` from its ``checkpoints/latest.pt`` to its
+    ``train.frames``, with the configuration in its ``config.yaml``; the folder's
+    ``progress.csv`` and ``curriculum.csv`` go on from that checkpoint's rows.
+
+    Raises ``ValueError`` when the run has finished, has no ``latest.pt``, or its ``latest.pt``
+    holds no training state (an older kit's; continue those with ``train.init``).
+    ``python -m mingle train --resume RUN_DIR`` does the same.
+    """
+    run_dir = Path(run_dir)
+    latest = run_dir / "checkpoints" / "latest.pt"
+    if (run_dir / "checkpoints" / "final.pt").is_file():
+        raise ValueError(f"run_dir {run_dir} has finished (checkpoints/final.pt): there is nothing to resume")
+    if not latest.is_file() or not (run_dir / "config.yaml").is_file():
+        raise ValueError(f"run_dir {run_dir} has no checkpoints/latest.pt and config.yaml to resume from")
+    state = load_checkpoint(latest).get("resume")
+    if state is None:
+        raise ValueError(f"{latest} holds no training state (an older kit wrote it): continue with train.init={latest}")
+    cfg = OmegaConf.load(run_dir / "config.yaml")
+    cfg.log.dir, cfg.log.name = str(run_dir.parent), run_dir.name  # wherever the folder lies now
+    return Trainer(cfg, callbacks=callbacks, promotion_rule=promotion_rule, resume_from=state).fit()
 
 
 def train(cfg: DictConfig, promotion_rule: PromotionRule | None = None, callbacks=()) -> TrainResult:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Sequence
 from pathlib import Path
 
 from .schema import LogConfig
@@ -13,8 +14,17 @@ class RunLog:
     """Writes one row per training iteration to ``progress.csv`` (flushed at once) and to
     TorchRL's TensorBoard logger (``tensorboard/``) and, optionally, an offline W&B run."""
 
-    def __init__(self, run_dir: Path, log: LogConfig, config_yaml: str) -> None:
-        """``log``: what to write; ``config_yaml``: the resolved configuration, kept as ``config.yaml``."""
+    def __init__(
+        self,
+        run_dir: Path,
+        log: LogConfig,
+        config_yaml: str,
+        rows: Sequence[dict] = (),
+        transitions: Sequence[dict] = (),
+    ) -> None:
+        """``log``: what to write; ``config_yaml``: the resolved configuration, kept as ``config.yaml``;
+        ``rows`` and ``transitions``: a resumed run's iterations and stage changes so far, written
+        first in place of whatever the interrupted run had logged after its last checkpoint."""
         self.dir = Path(run_dir)
         self.dir.mkdir(parents=True, exist_ok=True)
         (self.dir / "config.yaml").write_text(config_yaml)
@@ -35,6 +45,10 @@ class RunLog:
         (self.dir / "curriculum.csv").unlink(missing_ok=True)  # a rerun into the same folder starts afresh
         self._csv = open(self.dir / "progress.csv", "w", newline="") if log.csv else None
         self._writer = None
+        for row in rows:
+            self._write(row)
+        for row in transitions:
+            self.transition(row)
 
     def log(self, row: dict[str, float]) -> None:
         step = int(row["frames"])
@@ -42,6 +56,9 @@ class RunLog:
             for key, value in row.items():
                 if key != "frames" and isinstance(value, (int, float)) and math.isfinite(value):
                     logger.log_scalar(key, float(value), step=step)
+        self._write(row)
+
+    def _write(self, row: dict[str, float]) -> None:
         if self._csv is not None:
             if self._writer is None:
                 self._writer = csv.DictWriter(self._csv, fieldnames=list(row))
