@@ -3,6 +3,7 @@ the shipped team's own run did, the chain hands each step the last one's checkpo
 the card's spread is computed over the listed seeds."""
 
 import importlib.util
+import json
 import sys
 from pathlib import Path
 
@@ -86,3 +87,47 @@ def test_the_curriculum_team_continues_under_the_fixed_signal_in_its_own_world(t
     old = shipped["config"]["train"]  # its last run's step size, entropy bonus and their schedule
     assert (cfg.train.lr, cfg.train.entropy_coeff, cfg.train.lr_final) == (old["lr"], old["entropy_coeff"], 0.0)
     assert old["lr_final"] == 0
+
+
+def test_a_candidate_is_judged_on_the_cards_episodes_against_the_cards_seeds(tmp_path, monkeypatch):
+    tiny = ["env.layout=open", "env.n_agents=1", "env.num_envs=8", "env.max_steps=40", "+env.goal_radius=1.5"]
+    tiny += ["train.frames=640", "train.frames_per_batch=320", "train.minibatch_size=160", "train.epochs=1"]
+    tiny += ["algo.num_cells=32", "log.progress=false", "log.tensorboard=false"]
+    monkeypatch.setitem(teams.RECIPES, "tiny", [("only", tiny)])
+    runs, shipped = tmp_path / "runs", tmp_path / "pretrained"
+    for seed in (0, 1):
+        teams.train("tiny", seed, runs)
+    shipped.mkdir()
+    team = teams.seed_dir(runs, "tiny", 0) / "only" / "checkpoints" / "final.pt"
+    (shipped / "team.pt").write_bytes(team.read_bytes())
+    episodes, eval_seed = 16, 10_000
+    metrics = sys.modules["compare"].METRICS
+
+    def judged(sampled: float, mode: float) -> dict:  # a card's evaluation of one recipe seed
+        return {
+            a: {m: rate if m == "success_rate" else 0.5 for m in metrics}
+            for a, rate in (("sampled", sampled), ("mode", mode))
+        }
+
+    card_seeds = [
+        {"seed": 0, "checkpoint": str(team), "evaluation": judged(0.5, 0.25)},
+        {"seed": 1, "checkpoint": str(team), "evaluation": judged(0.75, 0.5)},
+    ]
+    recipe = {"episodes": episodes, "eval_seed": eval_seed, "commit": "abc", "seeds": card_seeds}
+    card = {"signal": "original", "recipe": recipe}
+    (shipped / "team.json").write_text(json.dumps(card))
+    monkeypatch.setattr(teams, "PRETRAINED", shipped)
+    monkeypatch.setattr(teams, "RESULTS", tmp_path)
+    results = teams.candidate("tiny", "team", [0, 1], runs, "python teams.py candidate tiny")
+    assert json.loads((tmp_path / "tiny.json").read_text())["arms"].keys() == {"candidate", "shipped"}
+    again = teams.evaluate_checkpoint(
+        teams.seed_dir(runs, "tiny", 1) / "only" / "checkpoints" / "final.pt",
+        episodes,
+        eval_seed,
+        world=mingle.load_checkpoint(team)["env_kwargs"],
+    )
+    assert results["arms"]["candidate"]["seeds"][1]["evaluation"] == again  # the card's episodes, afresh
+    assert [s["evaluation"] for s in results["arms"]["shipped"]["seeds"]] == [s["evaluation"] for s in card_seeds]
+    mean = sum(s["evaluation"]["sampled"]["success_rate"] for s in results["arms"]["candidate"]["seeds"]) / 2
+    assert results["comparison"]["sampled"]["difference"] == pytest.approx(mean - 0.625)
+    assert results["arms"]["candidate"]["seeds"][0]["frames"] == 640
