@@ -11,6 +11,12 @@ Larger steps (``lr_2e-3``, ``lr_3e-3_decay``) replaced two gradient-step setting
 near 0.05; a smaller entropy bonus (``lr_2e-3_entropy_3e-3``) replaced two more once ``lr_2e-3``
 led ``lr_1e-3`` at every point of training and the decaying step size trailed it.
 
+The last two settings (``..._to_0``) attack the gap between sampled actions and the mode: the
+tuned policy ends with a pre-squash standard deviation of about 0.5 for both speeds, so its
+mode (the median action) idles where its samples move. Letting the entropy bonus fall
+linearly to zero (``train.entropy_final=0``) keeps exploration early and lets the policy narrow
+late, from the tuned bonus or from the MAPPO paper's larger one.
+
 A single seed per setting cannot separate settings closer than the seed spread (about 0.1 in
 sampled success between seeds 0 and 1 of the default); it ranks candidates, and the chosen one is
 then run on 5 seeds (``time_to_competence.py``'s ``tuned`` arm, the same runs). The arm
@@ -42,6 +48,8 @@ ARMS = {
     "lr_2e-3": setting("2e-3"),
     "lr_3e-3_decay": setting("3e-3", "1e-2", "train.lr_final=3e-4"),
     "lr_2e-3_entropy_3e-3": setting("2e-3", "3e-3"),  # today's default
+    "lr_2e-3_entropy_3e-3_to_0": setting("2e-3", "3e-3", "train.entropy_final=0"),
+    "lr_2e-3_entropy_1e-2_to_0": setting("2e-3", "1e-2", "train.entropy_final=0"),
 }
 
 if __name__ == "__main__":

@@ -241,6 +241,7 @@ def test_config_composes_groups_and_overrides():
         ("device=gpu0", "device must be a torch device"),
         ("train.critic_loss=huber", "train.critic_loss must be"),
         ("train.lr_final=-0.1", r"train.lr_final must be in \[0.0, 1.0\]"),
+        ("train.entropy_final=2", r"train.entropy_final must be in \[0.0, 1.0\]"),
         ("algo=dqn", "Could not find 'algo/dqn' Available options in 'algo': ippo mappo"),
         ("env.nope=1", r"Could not override 'env.nope'. To append to your config use \+env.nope=1"),
     ],
@@ -273,6 +274,31 @@ def test_training_logs_the_annealed_step_size(tmp_path):
     per_batch = cfg.train.frames_per_batch / cfg.train.frames
     expected = [0.002 * (1 - k * per_batch) for k in range(len(result.history))]
     assert [row["lr"] for row in result.history] == pytest.approx(expected)
+
+
+def test_the_entropy_bonus_falls_linearly_to_entropy_final(tmp_path):
+    from mingle.training.callbacks import entropy_coeff
+
+    cfg = small("train.frames=1000", "train.entropy_coeff=0.01", "train.entropy_final=0.0")
+    assert [entropy_coeff(f, cfg.train) for f in (0, 500, 1000, 1200)] == pytest.approx([0.01, 0.005, 0.0, 0.0])
+    cfg = small(f"log.dir={tmp_path}", "log.name=ent", "train.frames=1280", "train.entropy_coeff=0.01")
+    cfg.train.entropy_final, cfg.log.progress, cfg.log.gif = 0.0, False, False
+    result = mingle.train(cfg)
+    per_batch = cfg.train.frames_per_batch / cfg.train.frames
+    expected = [0.01 * (1 - k * per_batch) for k in range(len(result.history))]
+    assert [row["entropy_coeff"] for row in result.history] == pytest.approx(expected)
+    # the loss used it: its entropy term is the weight times the policy's entropy
+    for row in result.history:
+        assert row["loss_entropy"] == pytest.approx(-row["entropy_coeff"] * row["entropy"], rel=1e-4, abs=1e-9)
+
+
+def test_without_entropy_final_the_bonus_stays_and_is_not_logged(tmp_path):
+    cfg = small(f"log.dir={tmp_path}", "log.name=const", "train.frames=640", "train.entropy_coeff=0.01")
+    cfg.log.progress, cfg.log.gif = False, False
+    result = mingle.train(cfg)
+    assert all("entropy_coeff" not in row for row in result.history)
+    for row in result.history:
+        assert row["loss_entropy"] == pytest.approx(-0.01 * row["entropy"], rel=1e-4)
 
 
 def test_wandb_without_the_package_is_explained(tmp_path):

@@ -26,6 +26,7 @@ train:
   lmbda: 0.95              # GAE lambda
   clip_epsilon: 0.2
   entropy_coeff: 3.0e-3     # with lr 2e-3 (tuning_doors.py); the MAPPO paper's 1e-2 kept the mode idle
+  entropy_final: null      # a number: the entropy bonus falls linearly to it over train.frames (null: constant)
   critic_coeff: 1.0
   critic_loss: l2           # l2 | smooth_l1 | l1
   penalty_warmup: 0.0       # share of training over which collision/proximity weights ramp up

@@ -78,15 +78,26 @@ def penalty_scale(frames: int, train: TrainConfig) -> float:
     return start + (1.0 - start) * frames / warmup
 
 
+def _linear(start: float, final: float | None, frames: int, total: int) -> float:
+    """``start`` throughout when ``final`` is None, else a straight line to ``final`` at ``total`` frames."""
+    if final is None:
+        return float(start)
+    share = min(frames / total, 1.0)
+    return float(start + (final - start) * share)
+
+
 def learning_rate(frames: int, train: TrainConfig) -> float:
     """Adam's step size after ``frames`` frames: ``train.lr`` throughout, or, with
     ``train.lr_final`` set, a straight line from ``train.lr`` at 0 frames to ``train.lr_final``
     at ``train.frames`` (annealing steadies the last updates of a long run)."""
-    final = train.lr_final
-    if final is None:
-        return float(train.lr)
-    share = min(frames / train.frames, 1.0)
-    return float(train.lr + (final - train.lr) * share)
+    return _linear(train.lr, train.lr_final, frames, train.frames)
+
+
+def entropy_coeff(frames: int, train: TrainConfig) -> float:
+    """The entropy bonus's weight after ``frames`` frames: ``train.entropy_coeff`` throughout,
+    or, with ``train.entropy_final`` set, a straight line to it at ``train.frames`` (explore
+    early, then let the policy narrow, so that its mode acts as its samples do)."""
+    return _linear(train.entropy_coeff, train.entropy_final, frames, train.frames)
 
 
 class PenaltyWarmup(Callback):
@@ -114,6 +125,19 @@ class LearningRateSchedule(Callback):
 
     def on_update_end(self, trainer: Trainer, batch: TensorDictBase, row: dict) -> None:
         row["lr"] = trainer.optim.param_groups[0]["lr"]
+
+
+class EntropySchedule(Callback):
+    """Sets the loss's entropy weight from :func:`entropy_coeff` before every update, when
+    ``train.entropy_final`` is set (otherwise the loss keeps ``train.entropy_coeff``)."""
+
+    def on_batch_collected(self, trainer: Trainer, batch: TensorDictBase) -> None:
+        if trainer.train.entropy_final is not None:
+            trainer.loss.entropy_coeff.fill_(entropy_coeff(trainer.frames, trainer.train))
+
+    def on_update_end(self, trainer: Trainer, batch: TensorDictBase, row: dict) -> None:
+        if trainer.train.entropy_final is not None:
+            row["entropy_coeff"] = float(trainer.loss.entropy_coeff)
 
 
 class CurriculumSchedule(Callback):

@@ -31,6 +31,7 @@ from .callbacks import (
     Callback,
     Checkpointing,
     CurriculumSchedule,
+    EntropySchedule,
     LearningRateSchedule,
     Logging,
     PenaltyWarmup,
@@ -145,7 +146,7 @@ class Trainer:
     ``_setup_logger`` (the run folder); each stage then gets ``_setup_collector`` (its world,
     its loss rebuilt around the carried weights, a replay buffer and a collector). Every
     iteration calls the callbacks (:mod:`mingle.training.callbacks`): the built-in step-size
-    schedule, penalty warm-up, curriculum, logging and checkpointing, then the user's own.
+    and entropy schedules, penalty warm-up, curriculum, logging and checkpointing, then the user's own.
     Callbacks read the typed parts (:mod:`mingle.training.schema`) as ``trainer.train``,
     ``trainer.algo`` and ``trainer.log``, the whole configuration as ``trainer.cfg``.
     """
@@ -261,7 +262,7 @@ class Trainer:
 
     def _default_callbacks(self) -> list[Callback]:
         self.logging = Logging()
-        out: list[Callback] = [LearningRateSchedule(), PenaltyWarmup()]
+        out: list[Callback] = [LearningRateSchedule(), EntropySchedule(), PenaltyWarmup()]
         if self.scheduler is not None:
             out.append(CurriculumSchedule())
         return [*out, self.logging, Checkpointing()]

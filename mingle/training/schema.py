@@ -122,6 +122,7 @@ class TrainConfig(Part):
     lmbda: float = checked(number(0, 1))
     clip_epsilon: float = checked(number(0, 1, low_open=True))
     entropy_coeff: float = checked(number(0, 1))
+    entropy_final: float | None = checked(optional(number(0, 1)), None)
     critic_coeff: float = checked(number(0))
     critic_loss: str = checked(one_of("l2", "l1", "smooth_l1"))
     penalty_warmup: float = checked(number(0, 1), 0.0)
