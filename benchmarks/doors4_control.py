@@ -100,16 +100,17 @@ def train_direct(runs: Path, teams: Path, seed: int, frames: int) -> Path:
     return folder / "checkpoints" / "final.pt"
 
 
-def record(final: Path, seed: int, episodes: int, eval_seed: int, world: dict, frames_before: int) -> dict:
-    """One arm's entry in the results format: frames and wall time of the arm itself."""
+def record(final: Path, seed: int, episodes: int, eval_seed: int, world: dict, before: dict) -> dict:
+    """One arm's entry in the results format: frames and wall time of the arm itself (its
+    checkpoint's totals less those of ``before``, the ``doors-4`` team both arms start from)."""
     saved = mingle.load_checkpoint(final)
     evaluation = evaluate_checkpoint(final, episodes, eval_seed, world=world)
     rates = ", ".join(f"{a} {evaluation[a]['success_rate']:.3f}" for a in ACTIONS)
     print(f"{final}: success {rates} on {episodes} episodes of the hardest stage", flush=True)
     return {
         "seed": seed,
-        "frames": int(saved["frames_total"]) - frames_before,
-        "wall_s": float(saved["seconds_total"]),
+        "frames": int(saved["frames_total"] - before["frames_total"]),
+        "wall_s": float(saved["seconds_total"] - before["seconds_total"]),
         "evaluation": evaluation,
     }
 
@@ -148,13 +149,13 @@ def main(argv: list[str] | None = None) -> None:
     missing = [str(f) for f in finals.values() if not f.is_file()]
     if missing:
         raise ValueError(f"no finished run for {missing}: train them first (without --no-judge)")
-    start = mingle.load_checkpoint(final_of(teams, "doors-4", args.seed))["frames_total"]
+    start = mingle.load_checkpoint(final_of(teams, "doors-4", args.seed))
     results: dict = {
         "command": "python benchmarks/doors4_control.py " + " ".join(sys.argv[1:] if argv is None else argv),
         "judged_in": world,
         "commit": git_commit(),
         "frames_per_run": frames,
-        "start": {"team": "doors-4", "seed": args.seed, "frames": int(start)},
+        "start": {"team": "doors-4", "seed": args.seed, "frames": int(start["frames_total"])},
         "machine": machine(),
         "threads": torch.get_num_threads(),
         "conditions": args.conditions,
@@ -164,7 +165,7 @@ def main(argv: list[str] | None = None) -> None:
         "arms": {},
     }
     for arm, final in finals.items():
-        entry = record(final, args.seed, args.episodes, args.eval_seed, world, int(start))
+        entry = record(final, args.seed, args.episodes, args.eval_seed, world, start)
         if arm == "curriculum":  # the stages of the last step, in its own frames
             entry["stages"] = [
                 {"name": t["name"], "frames": t["frames"]} for t in read_run(final.parents[1]).transitions
