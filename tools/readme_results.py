@@ -568,6 +568,21 @@ def render_noise_training(data: dict) -> str:
     )
 
 
+def render_candidate(data: dict | None, name: str = "doors-4-fixed") -> str:
+    """A candidate recipe against the shipped team's recipe seeds (``teams.py candidate``), as a
+    two-arm comparison with the arms named by recipe."""
+    if data is None:
+        command = f"python benchmarks/teams.py candidate {name} --seeds 0 1 2"
+        return f"Not measured yet: `{command}` writes `mingle/results/{name}.json`."
+    labels = {
+        "candidate": f"`{data['candidate']['recipe']}` (today's defaults)",
+        "shipped": f"`{data['shipped']['team']}` recipe (earlier signal and step size)",
+    }
+    renamed = {**data, "arms": {labels[a]: v for a, v in data["arms"].items()}}
+    renamed["comparison"] = {**data["comparison"], "arms": [labels[a] for a in data["comparison"]["arms"]]}
+    return render_comparison(renamed) + f" `{data['command']}`, commit `{data['commit'][:7]}`."
+
+
 CONTROL_LABELS = {
     "curriculum": "through the curriculum (`cd6-a` to `cd6-c`)",
     "direct": "on the hardest stage from the first frame",
@@ -648,6 +663,7 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "noise_training": (lambda: mingle.benchmark_results("noise_training"), render_noise_training),
     "book_build": (lambda: optional_results("book_build"), render_book_build),
     "doors4_control": (lambda: optional_results("doors4_control"), render_doors4_control),
+    "doors-4-fixed": (lambda: optional_results("doors-4-fixed"), render_candidate),
 }
 
 
