@@ -207,7 +207,7 @@ def card(team: str, seeds: list[int], runs: Path, episodes: int, eval_seed: int,
     return data
 
 
-def candidate(name: str, team: str, seeds: list[int], runs: Path, command: str) -> dict:
+def candidate(name: str, team: str, seeds: list[int], runs: Path, command: str, conditions: str = "not stated") -> dict:
     """Judge a candidate recipe's seeds on the episodes of ``team``'s card and compare them with
     the card's own recipe seeds (Welch over seeds); writes ``mingle/results/<name>.json`` with
     the arms ``candidate`` and ``shipped``, in the benchmarks' results format."""
@@ -218,10 +218,10 @@ def candidate(name: str, team: str, seeds: list[int], runs: Path, command: str) 
     episodes, eval_seed = recipe["episodes"], recipe["eval_seed"]
     world = mingle.load_checkpoint(PRETRAINED / f"{team}.pt")["env_kwargs"]
 
-    def entry(seed: int, checkpoint: Path, evaluation: dict | None = None) -> dict:
+    def entry(recipe: str, seed: int, checkpoint: Path, evaluation: dict | None = None) -> dict:
         saved = mingle.load_checkpoint(checkpoint)
         evaluation = evaluation or evaluate_checkpoint(checkpoint, episodes, eval_seed, world=world)
-        print(f"{name} seed {seed}: " + ", ".join(f"{a} {evaluation[a]['success_rate']:.3f}" for a in ACTIONS))
+        print(f"{recipe} seed {seed}: " + ", ".join(f"{a} {evaluation[a]['success_rate']:.3f}" for a in ACTIONS))
         return {
             "seed": seed,
             "checkpoint": str(checkpoint),
@@ -235,11 +235,11 @@ def candidate(name: str, team: str, seeds: list[int], runs: Path, command: str) 
         final = seed_dir(runs, name, seed) / RECIPES[name][-1][0] / "checkpoints" / "final.pt"
         if not final.is_file():
             raise ValueError(f"no finished recipe for {name} seed {seed} ({final}): run `teams.py train {name}`")
-        arms["candidate"].append(entry(seed, final))
+        arms["candidate"].append(entry(name, seed, final))
     for s in recipe["seeds"]:  # judged on these very episodes when the card was written
         checkpoint = Path(s["checkpoint"])
         checkpoint = checkpoint if checkpoint.is_absolute() else ROOT / checkpoint
-        arms["shipped"].append(entry(s["seed"], checkpoint, s["evaluation"]))
+        arms["shipped"].append(entry(team, s["seed"], checkpoint, s["evaluation"]))
     results = {
         "command": command,
         "candidate": {"recipe": name, "steps": RECIPES[name]},
@@ -247,6 +247,7 @@ def candidate(name: str, team: str, seeds: list[int], runs: Path, command: str) 
         "commit": git_commit(),
         "frames_per_run": max(r["frames"] for r in arms["candidate"]),
         "machine": machine(),
+        "conditions": conditions,
         "episodes": episodes,
         "eval_seed": eval_seed,
         "confidence": CONFIDENCE,
@@ -271,6 +272,9 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument("--eval-seed", type=int, default=10_000)
     parser.add_argument("--against", default="doors-4", help="candidate: the shipped team whose card it is judged by")
+    parser.add_argument(
+        "--conditions", default="not stated", help="candidate: what else ran while its seeds trained (for wall times)"
+    )
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--runs", type=Path, default=Path("benchmarks/checkpoints/teams"))
     args = parser.parse_args(argv)
@@ -279,7 +283,7 @@ def main(argv: list[str] | None = None) -> None:
         print(train(args.team, args.seed, args.runs, args.until))
     elif args.what == "candidate":
         command = "python benchmarks/teams.py " + " ".join(sys.argv[1:] if argv is None else argv)
-        candidate(args.team, args.against, args.seeds, args.runs, command)
+        candidate(args.team, args.against, args.seeds, args.runs, command, args.conditions)
     else:
         if args.episodes < 500:
             parser.error(f"--episodes must be >= 500 for a card, got {args.episodes}")

@@ -580,7 +580,8 @@ def render_candidate(data: dict | None, name: str = "doors-4-fixed") -> str:
     }
     renamed = {**data, "arms": {labels[a]: v for a, v in data["arms"].items()}}
     renamed["comparison"] = {**data["comparison"], "arms": [labels[a] for a in data["comparison"]["arms"]]}
-    return render_comparison(renamed) + f" `{data['command']}`, commit `{data['commit'][:7]}`."
+    conditions = data.get("conditions", "not stated")
+    return render_comparison(renamed) + f" `{data['command']}`, commit `{data['commit'][:7]}`; {conditions}."
 
 
 CONTROL_LABELS = {
