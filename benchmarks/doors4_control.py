@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 import torch
@@ -151,7 +150,8 @@ def main(argv: list[str] | None = None) -> None:
         raise ValueError(f"no finished run for {missing}: train them first (without --no-judge)")
     start = mingle.load_checkpoint(final_of(teams, "doors-4", args.seed))
     results: dict = {
-        "command": "python benchmarks/doors4_control.py " + " ".join(sys.argv[1:] if argv is None else argv),
+        # what reproduces the file from nothing: train whatever is missing, then judge
+        "command": f"python benchmarks/doors4_control.py --seed {args.seed} --episodes {args.episodes} --threads 1",
         "judged_in": world,
         "commit": git_commit(),
         "frames_per_run": frames,

@@ -17,7 +17,8 @@ MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 
 def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[str, list[Path]] | None = None) -> Figure:
     """Per metric a panel of per-seed points (small, hollow) and the mean with its t-interval
-    over seeds (large, filled), per arm and way of acting; with ``runs`` (arm -> run folders)
+    over seeds (large, filled; an arm of one seed gets the Wilson interval of its episodes
+    instead), per arm and way of acting; with ``runs`` (arm -> run folders)
     also the success rate of the training batches against frames, one line per run. Saved to
     ``path`` when given; returns the figure (a notebook shows it).
 
@@ -31,6 +32,7 @@ def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[st
     fig = Figure(figsize=(4.2 * panels, 3.8), dpi=110)
     for p, metric in enumerate(METRICS):
         ax = fig.add_subplot(1, panels, p + 1)
+        single = False
         ticks, labels = [], []
         for i, arm in enumerate(arms):
             colour, marker = COLOURS[i % len(COLOURS)], MARKERS[i % len(MARKERS)]
@@ -44,15 +46,20 @@ def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[st
                 err = None
                 if row["t_interval"] is not None:
                     err = [[row["mean"] - row["t_interval"][0]], [row["t_interval"][1] - row["mean"]]]
+                elif len(values) == 1 and "pooled" in row:  # one seed: how well its episodes know it
+                    single = True
+                    err = [[row["mean"] - row["pooled"]["low"]], [row["pooled"]["high"] - row["mean"]]]
                 ax.errorbar([x + 0.12], [row["mean"]], yerr=err, fmt=marker, color=colour, ms=8, capsize=4, mec="k")
                 ticks.append(x + 0.06)
                 labels.append(f"{arm}\n{actions}")
         ax.set_xticks(ticks, labels, fontsize=8)
         ax.set_xlim(-0.6, len(arms) - 0.4)
         ax.set_ylim(-0.05, 1.05)  # every metric is a rate
-        ax.set_title(
-            f"{metric.replace('_', ' ')}: seeds and mean, {results.get('confidence', 0.95):.0%} t-interval", fontsize=9
-        )
+        level = f"{results.get('confidence', 0.95):.0%}"
+        title = f"{metric.replace('_', ' ')}: seeds and mean, {level} t-interval"
+        if single:
+            title += f"\n(an arm of one seed: {level} Wilson interval over its episodes)"
+        ax.set_title(title, fontsize=9)
         ax.grid(alpha=0.3, axis="y")
     if runs is not None:
         ax = fig.add_subplot(1, panels, panels)
