@@ -6,7 +6,8 @@ critic and 120 environments x 450 steps per batch:
 
 * **scratch**: the hardest stage from the first frame;
 * **curriculum**: ``curriculum=default``, from 2 robots up;
-* **warm**: ``curriculum=from_doors4``, continuing the shipped ``doors-4`` team.
+* **warm**: ``curriculum=from_doors4``, continuing ``doors-4-original`` (the team shipped as
+  ``doors-4`` before the learning signal was fixed, kept as that recipe's seed 0).
 
 ``--reuse ARM=RUN_FOLDER`` adds a finished run instead of training one, and
 ``--checkpoint LABEL=CHECKPOINT`` (a file or a shipped name) adds a policy evaluated as it is.
@@ -15,7 +16,8 @@ sampled and by its mode. Writes ``mingle/results/curriculum_doors.json`` and
 ``benchmarks/results/curriculum_doors.png`` (success against frames, stage changes marked).
 
     python benchmarks/curriculum_doors.py --arms scratch curriculum --seeds 3 --frames 7000000
-    python benchmarks/curriculum_doors.py --seeds 0 --reuse warm=runs/curriculum-doors-6 --checkpoint doors-4=doors-4
+    python benchmarks/curriculum_doors.py --seeds 0 --reuse warm=runs/curriculum-doors-6 \
+        --checkpoint doors-4=benchmarks/checkpoints/teams/doors-4-original/seed0/stage2/checkpoints/final.pt
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ import mingle
 from mingle.training.sweeps import compact, read_run
 
 RESULTS = Path(__file__).resolve().parents[1] / "mingle" / "results"  # read by mingle.benchmark_results
+ORIGINAL = Path(__file__).resolve().parent / "checkpoints/teams/doors-4-original/seed0/stage2/checkpoints/final.pt"
 
 HARDEST = [
     "env.layout=doors_clutter",
@@ -43,7 +46,7 @@ BATCH = ["env.num_envs=120", "train.frames_per_batch=54000", "train.minibatch_si
 ARMS = {
     "scratch": [*HARDEST, *BATCH],
     "curriculum": ["curriculum=default"],
-    "warm": ["curriculum=from_doors4", "train.init=doors-4", "train.init_critic=false"],
+    "warm": ["curriculum=from_doors4", f"train.init={ORIGINAL}", "train.init_critic=false"],
 }
 
 

@@ -1,7 +1,8 @@
-"""The fair control for the shipped curriculum: a ``doors-4`` team trained on the hardest stage
-directly, against the same team taken there through the curriculum, for the same frames.
+"""The fair control for the shipped curriculum: a ``doors-4-original`` team trained on the hardest
+stage directly, against the same team taken there through the curriculum, for the same frames.
 
-The shipped ``curriculum-doors-6`` team is ``doors-4`` continued through a curriculum (the first
+The shipped ``curriculum-doors-6`` team is ``doors-4-original`` (the team shipped as ``doors-4``
+before the learning signal was fixed, ``benchmarks/teams.py``) continued through a curriculum (the first
 three steps of its recipe in ``benchmarks/teams.py``: ``cd6-a`` and ``cd6-b`` on
 ``curriculum=from_doors4_3obstacles``, ``cd6-c`` on ``curriculum=from_doors4``; 7.62M frames in
 all) and then on the hardest stage. Chapter 7 once credited the curriculum with the difference
@@ -10,7 +11,7 @@ training. This control spends the same frames without it. The arms, for one reci
 
 * **curriculum**: the recipe's steps ``cd6-a`` to ``cd6-c`` (``teams.py train curriculum-doors-6
   --until cd6-c``, the same runs the recipe goes on from);
-* **direct**: the same seed's ``doors-4`` team trained on the hardest stage from its first frame
+* **direct**: the same seed's ``doors-4-original`` team trained on the hardest stage from its first frame
   (``doors_clutter``, 6 robots, 2 obstacles, LiDAR noise 0.01 m, the recipe's batch of 120
   environments x 450 steps), for the curriculum arm's frames.
 
@@ -57,6 +58,7 @@ from mingle.training.sweeps import read_run
 
 NAME = "doors4_control"
 TEAM = "curriculum-doors-6"
+START = "doors-4-original"  # the team the curriculum recipe starts from
 LAST = "cd6-c"  # the recipe's last step before the hardest stage
 ARMS = ("curriculum", "direct")
 
@@ -76,12 +78,12 @@ def direct_folder(runs: Path, seed: int) -> Path:
 
 
 def direct_overrides(runs: Path, teams: Path, seed: int, frames: int) -> list[str]:
-    """The direct arm: the seed's ``doors-4`` final policy on the hardest stage for ``frames``."""
+    """The direct arm: the seed's ``doors-4-original`` final policy on the hardest stage for ``frames``."""
     folder = direct_folder(runs, seed)
     return [
         *EARLIER,
         *HARDEST,
-        f"train.init={final_of(teams, 'doors-4', seed)}",
+        f"train.init={final_of(teams, START, seed)}",
         "train.init_critic=false",
         f"train.frames={frames}",
         f"seed={seed}",
@@ -101,7 +103,7 @@ def train_direct(runs: Path, teams: Path, seed: int, frames: int) -> Path:
 
 def record(final: Path, seed: int, episodes: int, eval_seed: int, world: dict, before: dict) -> dict:
     """One arm's entry in the results format: frames and wall time of the arm itself (its
-    checkpoint's totals less those of ``before``, the ``doors-4`` team both arms start from)."""
+    checkpoint's totals less those of ``before``, the ``doors-4-original`` team both arms start from)."""
     saved = mingle.load_checkpoint(final)
     evaluation = evaluate_checkpoint(final, episodes, eval_seed, world=world)
     rates = ", ".join(f"{a} {evaluation[a]['success_rate']:.3f}" for a in ACTIONS)
@@ -116,7 +118,7 @@ def record(final: Path, seed: int, episodes: int, eval_seed: int, world: dict, b
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seed", type=int, default=1, help="the recipe seed (its doors-4 team must exist)")
+    parser.add_argument("--seed", type=int, default=1, help="the recipe seed (its doors-4-original team must exist)")
     parser.add_argument("--arms", nargs="+", choices=ARMS, default=list(ARMS), help="the arms to train")
     parser.add_argument("--no-judge", action="store_true", help="train only; write no results")
     parser.add_argument("--judge-only", action="store_true", help="judge the finished runs; train nothing")
@@ -148,14 +150,14 @@ def main(argv: list[str] | None = None) -> None:
     missing = [str(f) for f in finals.values() if not f.is_file()]
     if missing:
         raise ValueError(f"no finished run for {missing}: train them first (without --no-judge)")
-    start = mingle.load_checkpoint(final_of(teams, "doors-4", args.seed))
+    start = mingle.load_checkpoint(final_of(teams, START, args.seed))
     results: dict = {
         # what reproduces the file from nothing: train whatever is missing, then judge
         "command": f"python benchmarks/doors4_control.py --seed {args.seed} --episodes {args.episodes} --threads 1",
         "judged_in": world,
         "commit": git_commit(),
         "frames_per_run": frames,
-        "start": {"team": "doors-4", "seed": args.seed, "frames": int(start["frames_total"])},
+        "start": {"team": START, "seed": args.seed, "frames": int(start["frames_total"])},
         "machine": machine(),
         "threads": torch.get_num_threads(),
         "conditions": args.conditions,

@@ -1,14 +1,17 @@
 """The shipped teams' recipes, one command each: train a seed, or write a team's card.
 
 A recipe is a chain of runs, each continuing the last one's checkpoint with ``train.init``
-(``train.init`` takes the actor, the critic and the input statistics, not the optimiser). Both
-shipped teams were trained under the kit's earlier learning signal and step size, so every
-step pins ``ORIGINAL_SIGNAL`` and ``UNTUNED`` (``mingle/training/config.py``): the recipe is the
-one that made the shipped team, run with today's code.
+(``train.init`` takes the actor, the critic and the input statistics, not the optimiser).
+``doors-4`` is today's default configuration (the fixed learning signal, the tuned step size)
+in two runs. ``doors-4-original`` is the same two runs under the kit's earlier signal and step
+size (every step pins ``ORIGINAL_SIGNAL`` and ``UNTUNED``, ``mingle/training/config.py``): the
+team shipped as ``doors-4`` until the fixed one replaced it, and the start of
+``curriculum-doors-6``, which pins them too. ``curriculum-doors-6-fixed`` continues the shipped
+``curriculum-doors-6`` actor under the fixed signal.
 
     python benchmarks/teams.py train doors-4 --seed 1        # benchmarks/checkpoints/teams/doors-4/seed1/<step>
     python benchmarks/teams.py card doors-4 --seeds 0 1 2    # 600 unseen episodes per seed
-    python benchmarks/teams.py candidate doors-4-fixed --seeds 0 1  # against doors-4's card seeds
+    python benchmarks/teams.py candidate curriculum-doors-6-fixed --against curriculum-doors-6 --seeds 0
 
 ``train`` skips the steps whose run has finished (``checkpoints/final.pt``) and resumes an
 interrupted one from its ``checkpoints/latest.pt`` (``mingle.resume``), so an interrupted
@@ -18,9 +21,8 @@ recipe loses at most the iterations since that step's last checkpoint.
 listed recipe seed's final policy on the same episodes, and writes the seed-to-seed spread
 (mean, standard deviation and t-interval over seeds) into ``mingle/pretrained/<team>.json``.
 Seed 0 of a recipe is the shipped team itself unless ``<runs>/<team>/seed0`` exists.
-``candidate`` judges a recipe that is not shipped (``doors-4-fixed``: the ``doors-4`` recipe
-under today's defaults, the fixed signal and the tuned step size) on the episodes of a shipped
-team's card and compares its seeds with the card's recipe seeds (``mingle/results/<recipe>.json``).
+``candidate`` judges a recipe that is not shipped on the episodes of a shipped team's card and
+compares its seeds with the card's recipe seeds (``mingle/results/<recipe>.json``).
 """
 
 from __future__ import annotations
@@ -61,17 +63,19 @@ HARDEST = [
     "train.minibatch_size=5400",
 ]
 # step name -> overrides; "{init}" is the previous step's final checkpoint, "{<recipe>}" (e.g.
-# "{doors-4}") the final checkpoint of the same seed's run of that recipe (the shipped team for seed 0).
+# "{doors-4-original}") the final checkpoint of the same seed's run of that recipe (the shipped
+# team for seed 0 when the recipe is shipped and has no seed-0 folder).
 RECIPES: dict[str, list[tuple[str, list[str]]]] = {
+    # Today's defaults, 4.2M frames per run; seed 0 is the shipped team.
     "doors-4": [
-        ("stage1", [*EARLIER]),
-        ("stage2", [*EARLIER, "train.init={init}"]),
-    ],
-    # The doors-4 recipe under today's defaults (the fixed signal and the tuned step size): the
-    # candidate to replace the shipped doors-4 (issue: ship it when it is at least as good).
-    "doors-4-fixed": [
         ("stage1", []),
         ("stage2", ["train.init={init}"]),
+    ],
+    # The same two runs under the earlier signal and step size: the team shipped before the
+    # signal was fixed (its seed 0, kept under benchmarks/checkpoints/teams/doors-4-original/).
+    "doors-4-original": [
+        ("stage1", [*EARLIER]),
+        ("stage2", [*EARLIER, "train.init={init}"]),
     ],
     "curriculum-doors-6": [
         (
@@ -79,7 +83,7 @@ RECIPES: dict[str, list[tuple[str, list[str]]]] = {
             [
                 *EARLIER,
                 "curriculum=from_doors4_3obstacles",
-                "train.init={doors-4}",
+                "train.init={doors-4-original}",
                 "train.init_critic=false",
                 "env.max_steps=300",
                 "env.num_envs=200",
@@ -117,10 +121,11 @@ def seed_dir(runs: Path, team: str, seed: int) -> Path:
 
 
 def final_of(runs: Path, team: str, seed: int) -> Path:
-    """The final checkpoint of a seed's recipe (the shipped team for seed 0 when none was trained)."""
+    """The final checkpoint of a seed's recipe (the shipped team for seed 0 when none was trained
+    and the recipe is a shipped team's)."""
     step = RECIPES[team][-1][0]
     path = seed_dir(runs, team, seed) / step / "checkpoints" / "final.pt"
-    if seed == 0 and not path.is_file():
+    if seed == 0 and not path.is_file() and (PRETRAINED / f"{team}.pt").is_file():
         return PRETRAINED / f"{team}.pt"
     return path
 
@@ -177,12 +182,9 @@ def card(team: str, seeds: list[int], runs: Path, episodes: int, eval_seed: int,
         final = final_of(runs, team, seed)
         if not final.is_file():
             raise ValueError(f"no finished recipe for {team} seed {seed} ({final}): run `teams.py train {team}`")
-        evaluation = (
-            shipped
-            if final == PRETRAINED / f"{team}.pt"
-            else evaluate_checkpoint(final, episodes, eval_seed, world=world)
-        )
-        per_seed.append({"seed": seed, "checkpoint": str(final), "evaluation": evaluation})
+        same = final.read_bytes() == (PRETRAINED / f"{team}.pt").read_bytes()  # the shipped file itself
+        evaluation = shipped if same else evaluate_checkpoint(final, episodes, eval_seed, world=world)
+        per_seed.append({"seed": seed, "checkpoint": str(final), "shipped": same, "evaluation": evaluation})
         print(
             f"{team} seed {seed}: " + ", ".join(f"{a} {evaluation[a]['success_rate']:.3f}" for a in ACTIONS), flush=True
         )

@@ -1,10 +1,13 @@
 """The shipped teams' behaviour, recorded once so that a refactoring can be checked bitwise.
 
-``python tests/golden.py`` writes ``tests/data/golden.pt``: for each shipped checkpoint, on
-a fixed world (its card's options, 8 environments, seed 123, one thread, CPU), the first 50
-deterministic actions, and per episode the success flag, the contacts begun and each robot's
-return. Success, contacts and actions depend only on the world and the actor; the returns
-also depend on the reward, so they are compared only where the reward is the one recorded.
+``python tests/golden.py NAME ...`` records into ``tests/data/golden.pt``, for each named team
+(a shipped checkpoint, or ``doors-4-original``: the team shipped as ``doors-4`` until the
+signal was fixed, kept under ``benchmarks/checkpoints/teams/``), on a fixed world (its
+options, 8 environments, seed 123, one thread, CPU): the first 50 deterministic actions, and
+per episode the success flag, the contacts begun and each robot's return under the signal the
+team was trained with. Success, contacts and actions depend only on the world and the actor.
+Record a team once, when it is shipped: re-recording an old one would only compare the code
+with itself.
 """
 
 from __future__ import annotations
@@ -17,14 +20,22 @@ import mingle
 
 PATH = Path(__file__).parent / "data" / "golden.pt"
 SEED, NUM_ENVS, ACTION_STEPS = 123, 8, 50
+KEPT = {
+    "doors-4-original": Path(__file__).parents[1]
+    / "benchmarks/checkpoints/teams/doors-4-original/seed0/stage2/checkpoints/final.pt"
+}
+# The earlier reward (``progress`` was ``w (d_prev - d)``, now ``distance_progress``)
+OLD_SIGNAL = {"reward": {"progress": 0.0, "distance": 0.0, "distance_progress": 10.0}}
+TRAINED_UNDER = {"doors-4-original": OLD_SIGNAL, "curriculum-doors-6": OLD_SIGNAL, "doors-4": {}}
 
 
 def record(name: str, **env_overrides) -> dict[str, torch.Tensor]:
-    """Actions [ACTION_STEPS, NUM_ENVS, N, 2] and per-episode outcomes of one shipped team."""
+    """Actions [ACTION_STEPS, NUM_ENVS, N, 2] and per-episode outcomes of one team."""
     torch.set_num_threads(1)
-    kwargs = {**mingle.list_pretrained()[name], **env_overrides}
+    checkpoint = KEPT.get(name, name)
+    kwargs = {**mingle.load_checkpoint(checkpoint)["env_kwargs"], **env_overrides}
     env = mingle.make_env(num_envs=NUM_ENVS, seed=SEED, **kwargs)
-    policy = mingle.load_policy(name, env=env)
+    policy = mingle.load_policy(checkpoint, env=env)
     episodes = mingle.training.evaluation.rollout_episodes(policy, env, NUM_ENVS, seed=SEED)
     per = mingle.episode_metrics(episodes, dt=mingle.scenario_of(env).cfg.dt)
     contacts = sum(per[k] for k in ("collisions_agent_agent", "collisions_agent_wall", "collisions_agent_obstacle"))
@@ -37,8 +48,11 @@ def record(name: str, **env_overrides) -> dict[str, torch.Tensor]:
 
 
 if __name__ == "__main__":
+    import sys
+
+    data = torch.load(PATH, weights_only=True) if PATH.is_file() else {}
+    for name in sys.argv[1:]:
+        data[name] = record(name, **TRAINED_UNDER[name])
+        print(name, "success", data[name]["success"].tolist(), "contacts", data[name]["contacts"].tolist())
     PATH.parent.mkdir(parents=True, exist_ok=True)
-    data = {name: record(name) for name in mingle.list_pretrained()}
     torch.save(data, PATH)
-    for name, rec in data.items():
-        print(name, "success", rec["success"].tolist(), "contacts", rec["contacts"].tolist())

@@ -109,7 +109,8 @@ def test_a_vmas_scenario_keeps_its_own_options():
 
 
 def test_an_old_stored_config_loads():
-    stored = mingle.load_checkpoint("doors-4")["config"]  # from before train.init_critic and env.team_reward
+    kept = ROOT / "benchmarks/checkpoints/teams/doors-4-original/seed0/stage2/checkpoints/final.pt"
+    stored = mingle.load_checkpoint(kept)["config"]  # from before train.init_critic and env.team_reward
     assert "eval_episodes" in stored["log"] and "init_critic" not in stored["train"]
     parts = check_config(OmegaConf.create(stored))
     assert parts.log.eval_episodes == stored["log"]["eval_episodes"] and parts.train.init_critic

@@ -48,15 +48,19 @@ def test_the_arms_differ_only_in_where_the_frames_go(tmp_path):
     where = ("log.", "env.", "curriculum.", "train.init", "train.frames")
     differ = {k for k in a.keys() & b.keys() if not k.startswith(where) and a[k] != b[k]}
     assert differ == set()  # the signal, the step size, the critic and the batch are the recipe's
-    assert direct.train.init == str(store / "doors-4" / "seed1" / "stage2" / "checkpoints" / "final.pt")
+    assert direct.train.init == str(store / "doors-4-original" / "seed1" / "stage2" / "checkpoints" / "final.pt")
     assert direct.train.init_critic is False
     assert direct.env.horizon_as_terminal is True and direct.env.reward.distance_progress == 10.0
 
 
-def test_seed_zero_starts_from_the_shipped_doors4(tmp_path):
+def test_seed_zero_starts_from_the_team_the_shipped_curriculum_started_from(tmp_path):
     runs = tmp_path / "checkpoints"
     overrides = control.direct_overrides(runs, runs / "teams", 0, 1000)
-    assert f"train.init={teams.PRETRAINED / 'doors-4.pt'}" in overrides
+    # the earlier-signal team kept as doors-4-original's seed 0, not today's shipped doors-4
+    assert (
+        f"train.init={runs / 'teams' / 'doors-4-original' / 'seed0' / 'stage2' / 'checkpoints' / 'final.pt'}"
+        in overrides
+    )
     assert "seed=0" in overrides
 
 

@@ -1,17 +1,23 @@
-"""The shipped teams behave bit for bit as recorded before the code was restructured.
+"""The shipped teams (and the kept ``doors-4-original``) behave bit for bit as recorded when
+each was shipped.
 
-Success, contacts and actions are compared under today's world; the returns were recorded
-under the old reward (``progress`` was ``w (d_prev - d)``, now ``distance_progress``), so
-they are compared with that reward restored.
+Success, contacts and actions are compared under today's world; the returns under the reward
+each team was trained with (for the earlier teams the old one, ``progress`` was
+``w (d_prev - d)``, now ``distance_progress``, restored by options).
 """
 
 import pytest
 import torch
 
-from golden import PATH, record
+import mingle
+
+from golden import PATH, TRAINED_UNDER, record
 
 RECORDED = torch.load(PATH, weights_only=True)
-OLD_SIGNAL = {"reward": {"progress": 0.0, "distance": 0.0, "distance_progress": 10.0}}
+
+
+def test_every_shipped_team_is_recorded():
+    assert set(mingle.list_pretrained()) <= set(RECORDED)
 
 
 @pytest.mark.parametrize("name", sorted(RECORDED))
@@ -23,5 +29,5 @@ def test_shipped_team_is_unchanged(name):
 
 
 @pytest.mark.parametrize("name", sorted(RECORDED))
-def test_returns_under_the_old_signal_are_unchanged(name):
-    assert torch.equal(record(name, **OLD_SIGNAL)["returns"], RECORDED[name]["returns"])
+def test_returns_under_the_teams_own_signal_are_unchanged(name):
+    assert torch.equal(record(name, **TRAINED_UNDER[name])["returns"], RECORDED[name]["returns"])

@@ -96,6 +96,31 @@ def test_a_card_gives_the_wilson_interval_of_its_success():
     assert lines[-1] == "Each row: 10 evaluation episodes; trained for 1.5M frames in 600 s (10 min)."
 
 
+def test_a_card_states_its_training_conditions_and_marks_the_shipped_seed():
+    card = {
+        "frames": 1_500_000,
+        "train_seconds": 600.0,
+        "train_conditions": "2 cores shared with one other training",
+        "evaluation": _evaluation(0.2),
+        "evaluation_sampled": _evaluation(0.5),
+        "recipe": {
+            "command": "teams.py train x --seed S",
+            "episodes": 10,
+            "seeds": [
+                {"seed": 0, "checkpoint": "teams/x/seed0/final.pt", "shipped": True},
+                {"seed": 1, "checkpoint": "teams/x/seed1/final.pt", "shipped": False},
+            ],
+            "spread": {
+                a: {"success_rate": {"mean": 0.5, "seed_std": 0.1, "t_interval": [0.4, 0.6]}}
+                for a in ("sampled", "mode")
+            },
+        },
+    }
+    text = tool.render("doors-4", card)
+    assert "in 600 s (10 min) (2 cores shared with one other training)." in text
+    assert "seeds 0 (the shipped team), 1 (" in text
+
+
 def test_a_comparison_renders_means_intervals_and_the_difference():
     body = tool.render("mappo_vs_ippo", _comparison())
     lines = body.splitlines()
@@ -214,3 +239,30 @@ def test_a_reproduction_flags_a_difference_beyond_the_tolerance_and_places_the_f
     assert "| seed 0 again | sampled | 0.500 | 0.500 | +0.000 | yes |" in body
     assert "| seed 0 again | mode | 0.300 | 0.320 | +0.020 | **no** |" in body
     assert "sampled 0.610, outside the arm's t-interval [0.400, 0.600] and inside the published seeds' range" in body
+
+
+def test_a_one_seed_candidate_gets_a_row_per_seed_with_wilson_intervals():
+    def seed(s, sampled, mode):
+        return {
+            "seed": s,
+            "frames": 12_000_000,
+            "evaluation": {"sampled": _evaluation(sampled), "mode": _evaluation(mode)},
+        }
+
+    data = {
+        "candidate": {"recipe": "cd-fixed"},
+        "shipped": {"team": "cd"},
+        "episodes": 10,
+        "eval_seed": 10_000,
+        "command": "teams.py candidate cd-fixed",
+        "commit": "abcdef0123",
+        "arms": {
+            "candidate": {"seeds": [seed(0, 0.5, 0.3)]},
+            "shipped": {"seeds": [seed(0, 0.4, 0.3), seed(1, 0.2, 0.1)]},
+        },
+        "comparison": {"sampled": {"difference": 0.2}, "mode": {"difference": 0.1}},
+    }
+    lines = tool.render("curriculum-doors-6-fixed", data).splitlines()
+    assert lines[2].startswith("| `cd-fixed`, seed 0 | 12M | 0.500 [0.237, 0.763] |")
+    assert lines[4].startswith("| `cd` recipe, seed 1 | 12M | 0.200 [")
+    assert "1 candidate seed(s) against 2" in lines[-1] and "+0.200 sampled, +0.100 by the mode" in lines[-1]

@@ -35,7 +35,7 @@ def test_last_step_configures_training_as_the_shipped_run(team, step, tmp_path):
 
 
 def test_the_earlier_signal_and_step_size_are_pinned_in_every_step_of_the_shipped_recipes():
-    for team in ("doors-4", "curriculum-doors-6"):
+    for team in ("doors-4-original", "curriculum-doors-6"):
         for step, template in teams.RECIPES[team]:
             cfg = mingle.config(teams.step_overrides(team, step, template, 0, Path("runs"), Path("x.pt")))
             assert cfg.env.horizon_as_terminal is True, (team, step)
@@ -43,10 +43,10 @@ def test_the_earlier_signal_and_step_size_are_pinned_in_every_step_of_the_shippe
             assert (cfg.train.lr, cfg.train.entropy_coeff) == (3e-4, 1e-2), (team, step)
 
 
-def test_the_fixed_candidate_is_todays_default_configuration(tmp_path):
+def test_the_shipped_doors_4_recipe_is_todays_default_configuration(tmp_path):
     today = _flat(OmegaConf.to_container(mingle.config(["seed=3"]), resolve=True))
-    for step, template in teams.RECIPES["doors-4-fixed"]:
-        cfg = mingle.config(teams.step_overrides("doors-4-fixed", step, template, 3, tmp_path, Path("x.pt")))
+    for step, template in teams.RECIPES["doors-4"]:
+        cfg = mingle.config(teams.step_overrides("doors-4", step, template, 3, tmp_path, Path("x.pt")))
         wanted = _flat(OmegaConf.to_container(cfg, resolve=True))
         differ = {k for k in today if not k.startswith("log.") and wanted[k] != today[k]}
         assert differ == ({"train.init"} if step == "stage2" else set()), step
@@ -60,10 +60,26 @@ def test_seed_zero_falls_back_to_the_shipped_team_and_the_chain_uses_its_own_see
     )
     first = dict(teams.RECIPES["curriculum-doors-6"])["cd6-a"]
     overrides = teams.step_overrides("curriculum-doors-6", "cd6-a", first, 2, tmp_path, None)
-    assert f"train.init={teams.final_of(tmp_path, 'doors-4', 2)}" in overrides
+    original = tmp_path / "doors-4-original" / "seed2" / "stage2" / "checkpoints" / "final.pt"
+    assert f"train.init={original}" in overrides  # the curriculum starts from the earlier-signal team
     assert "seed=2" in overrides
     last = dict(teams.RECIPES["curriculum-doors-6"])["final"]
     assert "seed=1" in teams.step_overrides("curriculum-doors-6", "final", last, 0, tmp_path, None)
+
+
+def test_a_recipe_that_is_not_shipped_has_no_fallback(tmp_path):
+    assert teams.final_of(tmp_path, "doors-4-original", 0) == (
+        tmp_path / "doors-4-original" / "seed0" / "stage2" / "checkpoints" / "final.pt"
+    )
+
+
+def test_the_kept_original_team_was_trained_under_the_earlier_signal():
+    kept = mingle.load_checkpoint(teams.final_of(teams.ROOT / "benchmarks/checkpoints/teams", "doors-4-original", 0))
+    # from before the signal's options existed, with the earlier step size (tests/test_golden.py
+    # checks that it acts as the team shipped under this name did)
+    assert kept["config"]["train"]["lr"] == 3e-4 and "horizon_as_terminal" not in kept["config"]["env"]
+    shipped = mingle.load_checkpoint("doors-4")["config"]
+    assert shipped["env"]["horizon_as_terminal"] is False and shipped["train"]["lr"] != 3e-4
 
 
 def test_spread_over_seeds():
@@ -131,3 +147,11 @@ def test_a_candidate_is_judged_on_the_cards_episodes_against_the_cards_seeds(tmp
     mean = sum(s["evaluation"]["sampled"]["success_rate"] for s in results["arms"]["candidate"]["seeds"]) / 2
     assert results["comparison"]["sampled"]["difference"] == pytest.approx(mean - 0.625)
     assert results["arms"]["candidate"]["seeds"][0]["frames"] == 640
+
+
+def test_each_card_names_the_signal_its_team_was_trained_under():
+    for name in mingle.list_pretrained():
+        card = json.loads((teams.PRETRAINED / f"{name}.json").read_text())
+        env = mingle.load_checkpoint(name)["config"]["env"]
+        fixed = env.get("horizon_as_terminal") is False and "distance_progress" not in env.get("reward", {})
+        assert card["signal"].split(":")[0] == ("fixed" if fixed else "original"), name

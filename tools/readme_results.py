@@ -129,6 +129,8 @@ def render_card(data: dict) -> str:
         summary += f"; trained for {frames(data['frames'])} frames"
         if "train_seconds" in data:
             summary += f" in {duration(data['train_seconds'])}"
+            if "train_conditions" in data:
+                summary += f" ({data['train_conditions']})"
     return "\n".join(lines) + f"\n\n{summary}." + recipe_spread(data.get("recipe"))
 
 
@@ -137,7 +139,8 @@ def recipe_spread(recipe: dict | None) -> str:
     if not recipe:
         return ""
     seeds = ", ".join(
-        f"{s['seed']}{' (the shipped team)' if 'pretrained' in s['checkpoint'] else ''}" for s in recipe["seeds"]
+        f"{s['seed']}{' (the shipped team)' if s.get('shipped', 'pretrained' in s['checkpoint']) else ''}"
+        for s in recipe["seeds"]
     )
     parts = []
     for actions in ("sampled", "mode"):
@@ -154,7 +157,7 @@ def recipe_spread(recipe: dict | None) -> str:
 CURRICULUM_LABELS = {
     "curriculum-doors-6": "`curriculum-doors-6` (shipped)",
     "cd6-c": "`cd6-c`: the same team at the end of the curriculum",
-    "doors-4": "`doors-4` as it is (no clutter, 4 robots in training)",
+    "doors-4": "`doors-4-original` as it is (no clutter, 4 robots in training)",
 }
 
 
@@ -574,14 +577,66 @@ def render_candidate(data: dict | None, name: str = "doors-4-fixed") -> str:
     if data is None:
         command = f"python benchmarks/teams.py candidate {name} --seeds 0 1 2"
         return f"Not measured yet: `{command}` writes `mingle/results/{name}.json`."
+    names = data.get("renamed", {"candidate": data["candidate"]["recipe"], "shipped": data["shipped"]["team"]})
     labels = {
-        "candidate": f"`{data['candidate']['recipe']}` (today's defaults)",
-        "shipped": f"`{data['shipped']['team']}` recipe (earlier signal and step size)",
+        "candidate": f"`{names['candidate']}` recipe (today's defaults)",
+        "shipped": f"`{names['shipped']}` recipe (earlier signal and step size)",
     }
     renamed = {**data, "arms": {labels[a]: v for a, v in data["arms"].items()}}
     renamed["comparison"] = {**data["comparison"], "arms": [labels[a] for a in data["comparison"]["arms"]]}
     conditions = data.get("conditions", "not stated")
-    return render_comparison(renamed) + f" `{data['command']}`, commit `{data['commit'][:7]}`; {conditions}."
+    text = render_comparison(renamed) + f" `{data['command']}`, commit `{data['commit'][:7]}`; {conditions}."
+    if "renamed" in data:
+        text += (
+            f" The recipes were renamed after this comparison: `{data['candidate']['recipe']}` is now "
+            f"`{names['candidate']}`, `{data['shipped']['team']}` is now `{names['shipped']}`."
+        )
+    return text
+
+
+def one_seed_row(label: str, seed: dict) -> list[str]:
+    """A seed's row: frames, success sampled and by the mode with Wilson intervals over its
+    episodes, collision-free and deadlocked (sampled)."""
+    s, m = seed["evaluation"]["sampled"], seed["evaluation"]["mode"]
+    return [
+        label,
+        frames(seed["frames"]),
+        wilson(s["success_rate"], s["episodes"]),
+        wilson(m["success_rate"], m["episodes"]),
+        num(s["collision_free_rate"]),
+        num(s["deadlock_rate"]),
+    ]
+
+
+def render_candidate_seeds(data: dict | None, name: str = "curriculum-doors-6-fixed") -> str:
+    """A candidate recipe with too few seeds for an interval over seeds: one row per seed of
+    each arm, success with its Wilson interval over the card's episodes, and the difference of
+    the arms' means."""
+    if data is None:
+        command = f"python benchmarks/teams.py candidate {name} --against curriculum-doors-6 --seeds 0"
+        return f"Not measured yet: `{command}` writes `mingle/results/{name}.json`."
+    labels = {"candidate": f"`{data['candidate']['recipe']}`", "shipped": f"`{data['shipped']['team']}` recipe"}
+    rows = [
+        one_seed_row(f"{labels[arm]}, seed {seed['seed']}", seed)
+        for arm, a in data["arms"].items()
+        for seed in a["seeds"]
+    ]
+    lines = table(
+        ["recipe, seed", "frames in all", "success, sampled [95% Wilson]", "success, mode [95% Wilson]"]
+        + ["collision-free", "deadlocked"],
+        ["---", "---:", "---:", "---:", "---:", "---:"],
+        rows,
+    )
+    c = data["comparison"]
+    diff = ", ".join(f"{num(c[a]['difference'], '+.3f')} {said}" for a, said in ACTIONS.items())
+    seeds = {arm: len(a["seeds"]) for arm, a in data["arms"].items()}
+    summary = (
+        f"Each row: {data['episodes']} unseen episodes (seeds from {data['eval_seed']:,}) of the shipped team's "
+        f"card. {seeds['candidate']} candidate seed(s) against {seeds['shipped']}: the intervals say how well each "
+        f"team is known, not how much another seed would differ. Candidate minus shipped recipe, mean success: "
+        f"{diff}. `{data['command']}`, commit `{data['commit'][:7]}`; {data.get('conditions', 'not stated')}."
+    )
+    return "\n".join(lines) + f"\n\n{summary}"
 
 
 CONTROL_LABELS = {
@@ -598,20 +653,10 @@ def render_doors4_control(data: dict | None) -> str:
             "Not measured yet: `python benchmarks/doors4_control.py --seed 1` writes "
             "`mingle/results/doors4_control.json`."
         )
-    rows = []
-    for arm, a in data["arms"].items():
-        (seed,) = a["seeds"]
-        s, m = seed["evaluation"]["sampled"], seed["evaluation"]["mode"]
-        rows.append(
-            [
-                f"`doors-4` {CONTROL_LABELS.get(arm, arm)}",
-                frames(seed["frames"]),
-                wilson(s["success_rate"], s["episodes"]),
-                wilson(m["success_rate"], m["episodes"]),
-                num(s["collision_free_rate"]),
-                num(s["deadlock_rate"]),
-            ]
-        )
+    rows = [
+        one_seed_row(f"`{data['start']['team']}` {CONTROL_LABELS.get(arm, arm)}", a["seeds"][0])
+        for arm, a in data["arms"].items()
+    ]
     lines = table(
         ["arm", "frames", "success, sampled [95% Wilson]", "success, mode [95% Wilson]", "collision-free"]
         + ["deadlocked"],
@@ -622,7 +667,8 @@ def render_doors4_control(data: dict | None) -> str:
     diff = ", ".join(f"{num(c[a]['difference'], '+.3f')} {said}" for a, said in ACTIONS.items())
     start = data["start"]
     summary = (
-        f"Recipe seed {start['seed']} (both arms start from its `doors-4` team, {frames(start['frames'])} frames), "
+        f"Recipe seed {start['seed']} (both arms start from its `{start['team']}` team, "
+        f"{frames(start['frames'])} frames), "
         f"one seed per arm: the intervals are over the {data['episodes']} episodes of the hardest stage (seeds from "
         f"{data['eval_seed']:,}) and say how well these two teams are known, not how much another seed would differ. "
         f"Curriculum minus direct, success: {diff}. `{data['command']}`, commit `{data['commit'][:7]}`, "
@@ -665,6 +711,7 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "book_build": (lambda: optional_results("book_build"), render_book_build),
     "doors4_control": (lambda: optional_results("doors4_control"), render_doors4_control),
     "doors-4-fixed": (lambda: optional_results("doors-4-fixed"), render_candidate),
+    "curriculum-doors-6-fixed": (lambda: optional_results("curriculum-doors-6-fixed"), render_candidate_seeds),
 }
 
 

@@ -1,9 +1,11 @@
 # @package _global_
-# Continue the shipped doors-4 team (4 robots, `doors`) into the hardest stage: the team
-# first meets obstacles and the narrower start strip of `doors_clutter`, then grows to 6 robots
-# with LiDAR noise. Its first stage is the doors-4 training itself (8.4M frames), so the
-# frame count of this curriculum includes those. The critic is new (pooled, any team size),
-# hence train.init_critic=false; the README gives the commands that trained the shipped team.
+# Continue a doors-4 team (4 robots, `doors`) into the hardest stage: the team first meets
+# obstacles and the narrower start strip of `doors_clutter`, then grows to 6 robots with LiDAR
+# noise. Its first stage is the doors-4 training itself (8.4M frames), so the frame count of
+# this curriculum includes those. The critic is new (pooled, any team size), hence
+# train.init_critic=false. The shipped curriculum-doors-6 continued doors-4-original (the team
+# shipped as doors-4 before the signal was fixed): `python benchmarks/teams.py train
+# curriculum-doors-6` replays it.
 algo:
   critic_input: pooled
 env:

@@ -31,7 +31,7 @@ seed: 1
 device: cpu
 train:
   frames: 600000
-  init: /work/main/benchmarks/checkpoints/teams/doors-4/seed1/stage2/checkpoints/final.pt
+  init: /work/main/benchmarks/checkpoints/teams/doors-4-original/seed1/stage2/checkpoints/final.pt
   init_critic: false
   frames_per_batch: 60000
   epochs: 5

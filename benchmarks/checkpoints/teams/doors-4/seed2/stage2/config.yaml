@@ -10,12 +10,8 @@ env:
   lidar_dropout: 0.0
   safety_filter: true
   team_reward: false
-  horizon_as_terminal: true
-  reward:
-    progress: 0.0
-    distance: 0.0
-    distance_progress: 10.0
-  time_in_state: false
+  horizon_as_terminal: false
+  reward: {}
 algo:
   name: mappo
   critic: centralised
@@ -31,25 +27,26 @@ seed: 2
 device: cpu
 train:
   frames: 4200000
-  init: benchmarks/checkpoints/teams/doors-4/seed2/stage1/checkpoints/final.pt
+  init: /work/main/benchmarks/checkpoints/teams/doors-4/seed2/stage1/checkpoints/final.pt
   init_critic: true
   frames_per_batch: 60000
   epochs: 5
   minibatch_size: 6000
-  lr: 0.0003
+  lr: 0.002
   lr_final: null
   max_grad_norm: 1.0
   gamma: 0.99
   lmbda: 0.95
   clip_epsilon: 0.2
-  entropy_coeff: 0.01
+  entropy_coeff: 0.003
+  entropy_final: null
   critic_coeff: 1.0
   critic_loss: l2
   penalty_warmup: 0.0
   penalty_start: 1.0
   normalize_advantage: true
 log:
-  dir: benchmarks/checkpoints/teams/doors-4/seed2
+  dir: /work/main/benchmarks/checkpoints/teams/doors-4/seed2
   name: stage2
   csv: true
   tensorboard: true
