@@ -195,6 +195,24 @@ def compare_arms(
     return out
 
 
+def results_header(command: str, frames_per_run: int, episodes: int, eval_seed: int, **more) -> dict:
+    """The fields every results file opens with (the issue's results format): the command that
+    reproduces it, the commit and machine, the frames per run and the judging episodes, then
+    ``more`` (e.g. ``conditions``), and an empty ``"arms"`` for the caller to fill."""
+    return {
+        "command": command,
+        "commit": git_commit(),
+        "frames_per_run": frames_per_run,
+        "machine": machine(),
+        "threads": torch.get_num_threads(),
+        "episodes": episodes,
+        "eval_seed": eval_seed,
+        "confidence": CONFIDENCE,
+        **more,
+        "arms": {},
+    }
+
+
 def git_commit() -> str:
     """``git rev-parse HEAD`` of the kit, with ``-dirty`` when tracked files differ from it."""
     try:
@@ -287,18 +305,7 @@ def run_comparison(
                 print(f"{arm} seed {s}: {'trained' if trained else 'finished run reused'}", flush=True)
 
     world = None if judge_in is None else mingle.training.env_kwargs(mingle.config(list(judge_in)))
-    results: dict = {
-        "command": command,
-        "judged_in": world,
-        "commit": git_commit(),
-        "frames_per_run": frames,
-        "machine": machine(),
-        "threads": torch.get_num_threads(),
-        "episodes": episodes,
-        "eval_seed": eval_seed,
-        "confidence": CONFIDENCE,
-        "arms": {},
-    }
+    results = results_header(command, frames, episodes, eval_seed, judged_in=world)
     for arm, overrides in arms.items():
         records = []
         for s in seeds:

@@ -37,15 +37,13 @@ from pathlib import Path
 import torch
 from compare import (
     ACTIONS,
-    CONFIDENCE,
     PLOTS,
     RESULTS,
     _finite,
     compare_arms,
     evaluate_checkpoint,
-    git_commit,
-    machine,
     print_summary,
+    results_header,
     summarize_arm,
     train_run,
 )
@@ -151,21 +149,16 @@ def main(argv: list[str] | None = None) -> None:
     if missing:
         raise ValueError(f"no finished run for {missing}: train them first (without --no-judge)")
     start = mingle.load_checkpoint(final_of(teams, START, args.seed))
-    results: dict = {
+    results = results_header(
         # what reproduces the file from nothing: train whatever is missing, then judge
-        "command": f"python benchmarks/doors4_control.py --seed {args.seed} --episodes {args.episodes} --threads 1",
-        "judged_in": world,
-        "commit": git_commit(),
-        "frames_per_run": frames,
-        "start": {"team": START, "seed": args.seed, "frames": int(start["frames_total"])},
-        "machine": machine(),
-        "threads": torch.get_num_threads(),
-        "conditions": args.conditions,
-        "episodes": args.episodes,
-        "eval_seed": args.eval_seed,
-        "confidence": CONFIDENCE,
-        "arms": {},
-    }
+        f"python benchmarks/doors4_control.py --seed {args.seed} --episodes {args.episodes} --threads 1",
+        frames,
+        args.episodes,
+        args.eval_seed,
+        judged_in=world,
+        start={"team": START, "seed": args.seed, "frames": int(start["frames_total"])},
+        conditions=args.conditions,
+    )
     for arm, final in finals.items():
         entry = record(final, args.seed, args.episodes, args.eval_seed, world, start)
         if arm == "curriculum":  # the stages of the last step, in its own frames

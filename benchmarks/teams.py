@@ -36,13 +36,13 @@ from pathlib import Path
 import torch
 from compare import (
     ACTIONS,
-    CONFIDENCE,
     RESULTS,
     ROOT,
     compare_arms,
     evaluate_checkpoint,
     git_commit,
     machine,
+    results_header,
     summarize_arm,
     train_run,
 )
@@ -242,20 +242,17 @@ def candidate(name: str, team: str, seeds: list[int], runs: Path, command: str, 
         checkpoint = Path(s["checkpoint"])
         checkpoint = checkpoint if checkpoint.is_absolute() else ROOT / checkpoint
         arms["shipped"].append(entry(team, s["seed"], checkpoint, s["evaluation"]))
-    results = {
-        "command": command,
-        "candidate": {"recipe": name, "steps": RECIPES[name]},
-        "shipped": {"team": team, "signal": data.get("signal"), "card_commit": recipe["commit"]},
-        "commit": git_commit(),
-        "frames_per_run": max(r["frames"] for r in arms["candidate"]),
-        "machine": machine(),
-        "conditions": conditions,
-        "episodes": episodes,
-        "eval_seed": eval_seed,
-        "confidence": CONFIDENCE,
-        "arms": {arm: {"seeds": rs, "summary": summarize_arm(rs, episodes)} for arm, rs in arms.items()},
-        "comparison": compare_arms("candidate", arms["candidate"], "shipped", arms["shipped"]),
-    }
+    results = results_header(
+        command,
+        max(r["frames"] for r in arms["candidate"]),
+        episodes,
+        eval_seed,
+        candidate={"recipe": name, "steps": RECIPES[name]},
+        shipped={"team": team, "signal": data.get("signal"), "card_commit": recipe["commit"]},
+        conditions=conditions,
+    )
+    results["arms"] = {arm: {"seeds": rs, "summary": summarize_arm(rs, episodes)} for arm, rs in arms.items()}
+    results["comparison"] = compare_arms("candidate", arms["candidate"], "shipped", arms["shipped"])
     out = RESULTS / f"{name}.json"
     out.write_text(json.dumps(results, indent=1) + "\n")
     print(f"wrote {out}")

@@ -84,7 +84,6 @@ def test_results_file_has_the_documented_format(first):
     assert on_disk == results
     assert list(results) == [
         "command",
-        "judged_in",
         "commit",
         "frames_per_run",
         "machine",
@@ -92,6 +91,7 @@ def test_results_file_has_the_documented_format(first):
         "episodes",
         "eval_seed",
         "confidence",
+        "judged_in",
         "arms",
         "comparison",
     ]
