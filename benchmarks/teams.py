@@ -184,7 +184,8 @@ def card(team: str, seeds: list[int], runs: Path, episodes: int, eval_seed: int,
             raise ValueError(f"no finished recipe for {team} seed {seed} ({final}): run `teams.py train {team}`")
         same = final.read_bytes() == (PRETRAINED / f"{team}.pt").read_bytes()  # the shipped file itself
         evaluation = shipped if same else evaluate_checkpoint(final, episodes, eval_seed, world=world)
-        per_seed.append({"seed": seed, "checkpoint": str(final), "shipped": same, "evaluation": evaluation})
+        where = final.relative_to(ROOT) if final.is_relative_to(ROOT) else final
+        per_seed.append({"seed": seed, "checkpoint": str(where), "shipped": same, "evaluation": evaluation})
         print(
             f"{team} seed {seed}: " + ", ".join(f"{a} {evaluation[a]['success_rate']:.3f}" for a in ACTIONS), flush=True
         )

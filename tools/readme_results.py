@@ -693,6 +693,7 @@ def render_book_build(data: dict | None) -> str:
 # name -> (loader, renderer)
 BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "doors-4": (lambda: card("doors-4"), render_card),
+    "curriculum-doors-6": (lambda: card("curriculum-doors-6"), render_card),
     "curriculum_doors": (
         lambda: {**mingle.benchmark_results("curriculum_doors"), "card": card("curriculum-doors-6")},
         render_curriculum_doors,
