@@ -177,12 +177,12 @@ def card(team: str, seeds: list[int], runs: Path, episodes: int, eval_seed: int,
         data[key] = shipped[actions]
         w = mingle.wilson_interval(round(shipped[actions]["success_rate"] * episodes), episodes)
         data["success_wilson95"][actions] = [w.low, w.high]
-    per_seed = []
+    per_seed, shipped_bytes = [], (PRETRAINED / f"{team}.pt").read_bytes()
     for seed in seeds:
         final = final_of(runs, team, seed)
         if not final.is_file():
             raise ValueError(f"no finished recipe for {team} seed {seed} ({final}): run `teams.py train {team}`")
-        same = final.read_bytes() == (PRETRAINED / f"{team}.pt").read_bytes()  # the shipped file itself
+        same = final.read_bytes() == shipped_bytes  # the shipped file itself: judged once
         evaluation = shipped if same else evaluate_checkpoint(final, episodes, eval_seed, world=world)
         where = final.relative_to(ROOT) if final.is_relative_to(ROOT) else final
         per_seed.append({"seed": seed, "checkpoint": str(where), "shipped": same, "evaluation": evaluation})
