@@ -27,9 +27,11 @@ import json
 import math
 import os
 import platform
+import shlex
 import shutil
 import statistics
 import subprocess
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -213,6 +215,29 @@ def results_header(command: str, frames_per_run: int, episodes: int, eval_seed: 
     }
 
 
+def command_line(script: str, argv: list[str] | None = None, drop: tuple[str, ...] = ()) -> str:
+    """The shell command that reran ``script`` with ``argv`` (default ``sys.argv[1:]``), quoted so it
+    can be pasted back, without the options in ``drop`` (``--name value`` pairs that describe a run
+    rather than reproduce it).
+
+    >>> command_line("benchmarks/teams.py", ["card", "x", "--conditions", "two runs at once"], ("--conditions",))
+    'python benchmarks/teams.py card x'
+    >>> command_line("benchmarks/teams.py", ["candidate", "x", "--conditions", "two runs at once"])
+    "python benchmarks/teams.py candidate x --conditions 'two runs at once'"
+    """
+    args = list(sys.argv[1:] if argv is None else argv)
+    kept = []
+    while args:
+        arg = args.pop(0)
+        name = arg.split("=", 1)[0]
+        if name in drop:
+            if "=" not in arg and args:
+                args.pop(0)
+            continue
+        kept.append(arg)
+    return shlex.join(["python", script, *kept])
+
+
 def git_commit() -> str:
     """``git rev-parse HEAD`` of the kit, with ``-dirty`` when tracked files differ from it."""
     try:
@@ -321,6 +346,8 @@ def run_comparison(
                 }
             )
             folder = run_dir(runs, name, arm, s)
+            if (folder / "progress.csv").is_file():
+                records[-1]["curve"] = training_curve(folder)
             if (folder / "curriculum.csv").is_file():  # when each stage began, in frames
                 records[-1]["stages"] = [
                     {"name": t["name"], "frames": t["frames"]} for t in read_run(folder).transitions
@@ -347,6 +374,17 @@ def run_comparison(
     print_summary(results)
     print(f"wrote {out} and {plot}")
     return results
+
+
+CURVE = ("frames", "success_rate", "arrival_rate", "collision_free_rate")
+
+
+def training_curve(folder: Path) -> dict[str, list[float]]:
+    """A run's learning curve from its ``progress.csv``: per training batch, the frames so far and
+    the batch's success, arrival and collision-free rates. These are the training seeds' own
+    episodes with sampled actions, so they show how learning went, not how good the policy is."""
+    history = read_run(folder).history
+    return {key: [float(row[key]) for row in history] for key in CURVE}
 
 
 def print_summary(results: dict) -> None:

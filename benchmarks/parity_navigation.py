@@ -29,14 +29,13 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import sys
 import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import torch
-from compare import git_commit, machine
+from compare import command_line, git_commit, machine
 from tensordict.nn import NormalParamExtractor, TensorDictModule
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, ReplayBuffer, SamplerWithoutReplacement
@@ -293,7 +292,7 @@ def main() -> None:
         plot(runs, args.plot)
         print(f"reward curves: {args.plot}")
     record = {
-        "command": " ".join(["python benchmarks/parity_navigation.py", *sys.argv[1:]]),
+        "command": command_line("benchmarks/parity_navigation.py"),
         "commit": git_commit(),
         "machine": machine(),
         "settings": {k: v for k, v in vars(args).items() if k not in ("out", "plot")},

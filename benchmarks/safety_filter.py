@@ -16,13 +16,13 @@ import argparse
 import json
 import math
 import platform
-import sys
 import time
 from pathlib import Path
 
 import torch
 import torchrl
 import vmas
+from compare import command_line
 
 import mingle
 
@@ -107,7 +107,7 @@ def main() -> None:
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     record = {
-        "command": "python benchmarks/safety_filter.py " + " ".join(sys.argv[1:]),
+        "command": command_line("benchmarks/safety_filter.py"),
         "world": "doors, 4 robots (mingle.list_pretrained()['doors-4'])",
         "args": vars(args),
         "seconds": total,

@@ -30,7 +30,6 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import sys
 from pathlib import Path
 
 import torch
@@ -38,6 +37,7 @@ from compare import (
     ACTIONS,
     RESULTS,
     ROOT,
+    command_line,
     compare_arms,
     evaluate_checkpoint,
     git_commit,
@@ -282,12 +282,13 @@ def main(argv: list[str] | None = None) -> None:
     if args.what == "train":
         print(train(args.team, args.seed, args.runs, args.until))
     elif args.what == "candidate":
-        command = "python benchmarks/teams.py " + " ".join(sys.argv[1:] if argv is None else argv)
+        # --conditions describes how the seeds ran; it is recorded on its own, not as part of the command
+        command = command_line("benchmarks/teams.py", argv, drop=("--conditions",))
         candidate(args.team, args.against, args.seeds, args.runs, command, args.conditions)
     else:
         if args.episodes < 500:
             parser.error(f"--episodes must be >= 500 for a card, got {args.episodes}")
-        command = "python benchmarks/teams.py " + " ".join(sys.argv[1:] if argv is None else argv)
+        command = command_line("benchmarks/teams.py", argv)
         card(args.team, args.seeds, args.runs, args.episodes, args.eval_seed, command)
 
 

@@ -16,13 +16,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
 import torch
 import vmas
-from compare import git_commit, machine
+from compare import command_line, git_commit, machine
 
 import mingle
 
@@ -81,7 +80,7 @@ def main() -> None:
     for name, rate in best.items():
         print(f"{name:<20} {rate:>14,.0f} {rate / base:>13.2f}")
     record = {
-        "command": " ".join(["python benchmarks/throughput.py", *sys.argv[1:]]),
+        "command": command_line("benchmarks/throughput.py"),
         "commit": git_commit(),
         "machine": machine(),
         "settings": {k: v for k, v in vars(args).items() if k != "out"},

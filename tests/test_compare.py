@@ -1,9 +1,11 @@
 """The comparison harness (benchmarks/compare.py) end to end on a tiny budget: training,
 reuse of finished seeds, evaluation, the results file, its summaries and the command line."""
 
+import csv
 import importlib.util
 import json
 import re
+import shlex
 import statistics
 import sys
 from pathlib import Path
@@ -305,3 +307,35 @@ def test_the_books_compute_table_is_up_to_date():
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
     assert tool.OUT.read_text() == tool.render(), "run `python tools/compute_table.py`"
+
+
+def test_a_recorded_command_parses_back_to_the_same_arguments():
+    # an argument with spaces must stay one argument when the command is pasted into a shell
+    argv = ["candidate", "x", "--seeds", "0", "1", "--conditions", "two runs at once"]
+    line = compare.command_line("benchmarks/teams.py", argv)
+    assert shlex.split(line) == ["python", "benchmarks/teams.py", *argv]
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["candidate", "x", "--conditions", "two runs at once", "--seeds", "0"],
+        ["candidate", "x", "--conditions=two runs at once", "--seeds", "0"],
+    ],
+)
+def test_a_dropped_option_leaves_with_its_value(argv):
+    line = compare.command_line("benchmarks/teams.py", argv, drop=("--conditions",))
+    assert line == "python benchmarks/teams.py candidate x --seeds 0"
+
+
+def test_each_seed_carries_its_training_curve(first):
+    root, results, _ = first
+    for arm, data in results["arms"].items():
+        for record in data["seeds"]:
+            with open(root / "runs" / "tiny" / arm / f"seed{record['seed']}" / "progress.csv") as f:
+                rows = list(csv.DictReader(f))
+            curve = record["curve"]
+            assert list(curve) == ["frames", "success_rate", "arrival_rate", "collision_free_rate"]
+            assert curve["frames"] == [float(r["frames"]) for r in rows]
+            assert curve["frames"][-1] == record["frames"] == FRAMES
+            assert curve["success_rate"] == pytest.approx([float(r["success_rate"]) for r in rows])
