@@ -239,10 +239,13 @@ def command_line(script: str, argv: list[str] | None = None, drop: tuple[str, ..
 
 
 def git_commit() -> str:
-    """``git rev-parse HEAD`` of the kit, with ``-dirty`` when tracked files differ from it."""
+    """``git rev-parse HEAD`` of the kit, with ``-dirty`` when tracked files other than the
+    committed run folders (``benchmarks/checkpoints``, which a training in progress rewrites)
+    differ from it."""
+    status = ["git", "status", "--porcelain", "-uno", "--", ".", ":!benchmarks/checkpoints"]
     try:
         head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True)
-        dirty = subprocess.run(["git", "status", "--porcelain", "-uno"], cwd=ROOT, capture_output=True, text=True)
+        dirty = subprocess.run(status, cwd=ROOT, capture_output=True, text=True)
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
     return head.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
@@ -289,6 +292,7 @@ def run_comparison(
     plots_dir: str | Path | None = None,
     command: str = "",
     judge_in: Sequence[str] | None = None,
+    conditions: str = "not stated",
 ) -> dict:
     """Train (or reuse) and evaluate every arm and seed, then write ``<results_dir>/<name>.json``
     and ``<plots_dir>/<name>.png``; returns the results dictionary.
@@ -300,7 +304,8 @@ def run_comparison(
     ``command``: what to record as the command that reproduces the file. ``results_dir`` and
     ``plots_dir`` default to ``mingle/results`` and ``benchmarks/results``. ``judge_in``:
     overrides whose world every policy is evaluated in (e.g. a curriculum's last stage, which
-    a curriculum arm may not have reached); ``None``: each run's own last world.
+    a curriculum arm may not have reached); ``None``: each run's own last world. ``conditions``:
+    what else ran on the machine while the seeds trained, which the wall times depend on.
     """
     seeds = list(range(seeds)) if isinstance(seeds, int) else [int(s) for s in seeds]
     if not seeds or len(set(seeds)) != len(seeds) or min(seeds) < 0 or max(seeds) >= eval_seed:
@@ -330,7 +335,7 @@ def run_comparison(
                 print(f"{arm} seed {s}: {'trained' if trained else 'finished run reused'}", flush=True)
 
     world = None if judge_in is None else mingle.training.env_kwargs(mingle.config(list(judge_in)))
-    results = results_header(command, frames, episodes, eval_seed, judged_in=world)
+    results = results_header(command, frames, episodes, eval_seed, judged_in=world, conditions=conditions)
     for arm, overrides in arms.items():
         records = []
         for s in seeds:
@@ -368,9 +373,8 @@ def run_comparison(
     out = Path(results_dir or RESULTS) / f"{name}.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(results, indent=1) + "\n")
-    logged = {arm: [f for f in fs if (f / "progress.csv").is_file()] for arm, fs in folders.items()}
     plot = Path(plots_dir or PLOTS) / f"{name}.png"
-    plot_comparison(results, plot, runs=logged if any(logged.values()) else None)
+    plot_comparison(results, plot)  # the learning curves come from each seed's "curve"
     print_summary(results)
     print(f"wrote {out} and {plot}")
     return results
@@ -421,6 +425,9 @@ def cli(
     parser.add_argument("--arms", nargs="+", choices=list(arms), default=list(arms), help="a subset of the arms")
     parser.add_argument("--eval-only", action="store_true", help="evaluate the existing runs, train nothing")
     parser.add_argument("--runs", default="runs", help="where the run folders go (<runs>/<name>/<arm>/seed<s>)")
+    parser.add_argument(
+        "--conditions", default="not stated", help="what else ran while the seeds trained (recorded for the wall times)"
+    )
     parser.add_argument("overrides", nargs="*", help="extra config overrides for every arm")
     args = parser.parse_args(argv)
     if args.episodes < 200:
@@ -450,4 +457,5 @@ def cli(
         runs=args.runs,
         command=command,
         judge_in=judge_in,
+        conditions=args.conditions,
     )

@@ -12,7 +12,8 @@ x 300 steps per batch, the time limit as truncation with a bootstrapped value. E
 final policy is judged on 500 episodes with seeds from 10,000, sampled and by the mode
 (``benchmarks/compare.py``); ``mingle/results/shaping_corridor.json`` gets the per-seed values,
 each arm's mean with its t-interval, shaped minus sparse with Welch's interval and the
-difference the seeds can detect, and each run's training curve; the plot goes to
+difference the seeds can detect, the same for potential minus shaped (``"potential_comparison"``:
+what ``distance`` and ``time`` add to ``progress``), and each run's training curve; the plot goes to
 ``benchmarks/results/shaping_corridor.png``. A run takes a few minutes on 2 CPU cores.
 
     python benchmarks/shaping_corridor.py --threads 1 --runs benchmarks/checkpoints   # 5 seeds x 600k frames
@@ -21,7 +22,10 @@ difference the seeds can detect, and each run's training curve; the plot goes to
 
 from __future__ import annotations
 
-from compare import cli
+import json
+from pathlib import Path
+
+from compare import cli, compare_arms
 
 COMMON = [
     "env.layout=corridor",
@@ -39,8 +43,10 @@ ARMS = {
     "potential": [*COMMON, "+env.reward={distance: 0.0, time: 0.0}"],
 }
 
+RESULTS = Path(__file__).resolve().parents[1] / "mingle" / "results" / "shaping_corridor.json"
+
 if __name__ == "__main__":
-    cli(
+    results = cli(
         "shaping_corridor",
         ARMS,
         compare=("shaped", "sparse"),
@@ -48,3 +54,9 @@ if __name__ == "__main__":
         frames=600_000,
         description=__doc__.splitlines()[0],
     )
+    if {"potential", "shaped"} <= set(results["arms"]):
+        potential, shaped = results["arms"]["potential"]["seeds"], results["arms"]["shaped"]["seeds"]
+        results["potential_comparison"] = compare_arms("potential", potential, "shaped", shaped)
+        RESULTS.write_text(json.dumps(results, indent=1) + "\n")
+        print(results["potential_comparison"]["sampled"]["statement"])
+        print(results["potential_comparison"]["mode"]["statement"])

@@ -94,6 +94,7 @@ def test_results_file_has_the_documented_format(first):
         "eval_seed",
         "confidence",
         "judged_in",
+        "conditions",
         "arms",
         "comparison",
     ]
@@ -273,11 +274,15 @@ def test_command_line_records_its_command(first, monkeypatch, capsys):
     assert "--episodes must be >= 200" in capsys.readouterr().err
     argv = ["--seeds", "1", "--frames", str(FRAMES), "--episodes", "200", "--threads", "1", "--arms", "ippo"]
     out = compare.cli(
-        "tiny", ARMS, compare=("mappo", "ippo"), argv=[*argv, "--runs", str(root / "runs"), "--eval-only"]
+        "tiny",
+        ARMS,
+        compare=("mappo", "ippo"),
+        argv=[*argv, "--runs", str(root / "runs"), "--eval-only", "--conditions", "one other training alongside"],
     )
     assert counter.runs == []
     expected = f"python benchmarks/tiny.py --seeds 1 --frames {FRAMES} --episodes 200 --eval-seed 10000 --threads 1"
-    assert out["command"] == f"{expected} --arms ippo --runs {root / 'runs'}"  # all but --eval-only
+    assert out["command"] == f"{expected} --arms ippo --runs {root / 'runs'}"  # all but --eval-only, --conditions
+    assert out["conditions"] == "one other training alongside"
     assert out["threads"] == 1 and out["episodes"] == 200 and list(out["arms"]) == ["ippo"]
     summary = out["arms"]["ippo"]["summary"]["mode"]["success_rate"]
     assert summary["t_interval"] is None and summary["seed_std"] is None  # one seed: no spread to speak of

@@ -157,31 +157,29 @@ def test_time_to_competence_rows_per_seed_and_the_goal_verdict():
     )
 
 
-def test_shaping_frames_to_each_target_per_seed():
-    def history(*rows):
-        return [{"frames": f, "seconds": s, "success_rate": r, "arrival_rate": a} for f, s, r, a in rows]
-
-    data = {
-        "target": 0.8,
-        "frames": 60_000,
-        "table": {"sparse": {"runs": ["sp0", "sp1"]}, "shaped": {"runs": ["sh0", "sh1"]}},
-        "runs": {
-            "sh0": {"history": history((30_000, 60.0, 0.5, 0.6), (60_000, 120.0, 0.75, 0.8))},
-            "sh1": {"history": history((30_000, 30.0, 0.72, 0.7), (60_000, 90.0, 0.85, 0.9))},
-            "sp0": {"history": history((30_000, 50.0, 0.0, 0.0), (60_000, 100.0, 0.0, 0.0))},
-            "sp1": {"history": history((30_000, 50.0, 0.0, 0.0), (60_000, 100.0, 0.0, 0.0))},
-        },
+def test_shaping_adds_when_training_first_reached_the_target():
+    data = _comparison()
+    data["arms"] = {"shaped": data["arms"]["mappo"], "sparse": data["arms"]["ippo"]}
+    data["comparison"]["arms"] = ["shaped", "sparse"]
+    curves = {  # per seed: frames, success, arrivals of its training batches
+        "shaped": [([30_000, 60_000], [0.5, 0.75], [0.6, 0.8]), ([30_000, 60_000], [0.72, 0.85], [0.7, 0.9])],
+        "sparse": [([30_000, 60_000], [0.0, 0.0], [0.0, 0.0])] * 2,
     }
-    lines = tool.render("shaping_corridor", data).splitlines()
-    assert lines[2:4] == [
-        "| shaped | 60k, 30k | not within 60k, 60k | 0.750, 0.850 | 0.800, 0.900 |",
-        "| sparse | never | never | 0.000, 0.000 | 0.000, 0.000 |",
-    ]
-    assert lines[-1] == (
-        "Each cell lists seeds 0–1 in order; shaped passed 0.7 in 2 of 2 seeds, at 30k–60k frames after 0.5–2.0 "
-        "min of training; shaped passed 0.8 in 1 of 2 seeds, at 60k frames after 1.5 min of training; with the "
-        "sparse reward no robot of any seed reached its goal in 60k frames."
+    for arm, per_seed in curves.items():
+        for record, (f, r, a) in zip(data["arms"][arm]["seeds"], per_seed, strict=True):
+            record["curve"] = {"frames": f, "success_rate": r, "arrival_rate": a, "collision_free_rate": [1.0, 1.0]}
+    body = tool.render("shaping_corridor", data)
+    assert body.startswith(tool.render("mappo_vs_ippo", _comparison()).split("\n")[0])
+    assert "Shaped minus sparse, success" in body
+    assert body.endswith(
+        "Shaped training batches reached success 0.7 in 2 of 2 seeds, after 30k–60k frames; "
+        "in training no robot of any sparse seed ever reached its goal."
     )
+    assert "Potential minus" not in body  # a file without the third arm
+    data["potential_comparison"] = {**data["comparison"], "arms": ["potential", "shaped"]}
+    assert "Potential minus shaped, success" in tool.render("shaping_corridor", data)
+    data["arms"]["sparse"]["seeds"][1]["curve"]["arrival_rate"] = [0.0, 0.1]  # one robot once arrived
+    assert tool.render("shaping_corridor", data).endswith("no sparse training batch reached success 0.7.")
 
 
 def test_a_missing_results_file_says_how_to_measure_it():

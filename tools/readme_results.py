@@ -202,44 +202,32 @@ def render_curriculum_doors(data: dict) -> str:
     return "\n".join(lines) + f"\n\n{summary}."
 
 
-def _first(history: list[dict], target: float) -> dict | None:
-    return next((r for r in history if r["success_rate"] >= target), None)
-
-
-def render_shaping(data: dict, first_target: float = 0.7) -> str:
-    """Per arm, per seed: frames to ``first_target`` and to the file's target, the final success and arrivals."""
-    targets = sorted({first_target, data["target"]})
-    budget = frames(data["frames"])
-    arms = sorted(data["table"], key=lambda a: (a != "shaped", a))  # the default reward first
-    rows, notes = [], []
-    for arm in arms:
-        histories = [data["runs"][r]["history"] for r in data["table"][arm]["runs"]]
-        row = [arm]
-        for target in targets:
-            hit = [_first(h, target) for h in histories]
-            if not any(hit):
-                row.append("never")
-                continue
-            row.append(", ".join(frames(x["frames"]) if x else f"not within {budget}" for x in hit))
-            reached = [x for x in hit if x]
+def render_shaping(data: dict, target: float = 0.7) -> str:
+    """:func:`render_comparison`, plus when each seed's training batches first reached ``target``
+    success (from each seed's ``curve``) and which arms never had a robot arrive."""
+    notes = []
+    for arm, a in data["arms"].items():
+        curves = [s["curve"] for s in a["seeds"]]
+        hits = [
+            next((f for f, r in zip(c["frames"], c["success_rate"], strict=True) if r >= target), None) for c in curves
+        ]
+        reached = [h for h in hits if h is not None]
+        if not any(max(c["arrival_rate"]) > 0 for c in curves):
+            notes.append(f"in training no robot of any {arm} seed ever reached its goal")
+        elif reached:
             notes.append(
-                f"{arm} passed {num(target, '.1f')} in {len(reached)} of {len(hit)} seeds, at "
-                f"{span([x['frames'] for x in reached], frames)} frames after "
-                f"{span([x['seconds'] / 60 for x in reached], lambda v: f'{v:.1f}')} min of training"
+                f"{arm} training batches reached success {num(target, '.1f')} in {len(reached)} of {len(hits)} "
+                f"seeds, after {span(reached, frames)} frames"
             )
-        row.append(", ".join(num(h[-1]["success_rate"]) for h in histories))
-        row.append(", ".join(num(h[-1]["arrival_rate"]) for h in histories))
-        rows.append(row)
-        if all(r["arrival_rate"] == 0 for h in histories for r in h):
-            notes.append(f"with the {arm} reward no robot of any seed reached its goal in {budget} frames")
-    reached_header = [f"frames to success ≥ {num(t, '.1f')}" for t in targets]
-    lines = table(
-        ["reward", *reached_header, "final success", "robots arrived (final)"],
-        ["---"] * (len(targets) + 3),
-        rows,
+        else:
+            notes.append(f"no {arm} training batch reached success {num(target, '.1f')}")
+    walls = f"wall time per run {_walls(data)}"
+    if data.get("conditions", "not stated") != "not stated":
+        walls += f" ({data['conditions']})"
+    summary = _sentences(
+        f"{_scale(data)}; {walls}", _difference(data), _difference(data, "potential_comparison"), "; ".join(notes)
     )
-    seeds = len(data["table"][arms[0]]["runs"])
-    return "\n".join(lines) + f"\n\nEach cell lists seeds 0–{seeds - 1} in order; " + "; ".join(notes) + "."
+    return "\n".join(_arm_table(data)) + f"\n\n{summary}"
 
 
 def _policy(name: str) -> str:

@@ -18,9 +18,10 @@ MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[str, list[Path]] | None = None) -> Figure:
     """Per metric a panel of per-seed points (small, hollow) and the mean with its t-interval
     over seeds (large, filled; an arm of one seed gets the Wilson interval of its episodes
-    instead), per arm and way of acting; with ``runs`` (arm -> run folders)
-    also the success rate of the training batches against frames, one line per run. Saved to
-    ``path`` when given; returns the figure (a notebook shows it).
+    instead), per arm and way of acting; and the success rate of the training batches against
+    frames, one line per run, read from ``runs`` (arm -> run folders) or, without them, from the
+    seeds' ``curve`` records when the file has them. Saved to ``path`` when given; returns the
+    figure (a notebook shows it).
 
     >>> fig = plot_comparison(benchmark_results("time_to_competence"))
     >>> [ax.get_title().split(":")[0] for ax in fig.axes]
@@ -28,7 +29,8 @@ def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[st
     """
 
     arms = list(results["arms"])
-    panels = len(METRICS) + (runs is not None)
+    curves = _curves(results, runs)
+    panels = len(METRICS) + (curves is not None)
     fig = Figure(figsize=(4.2 * panels, 3.8), dpi=110)
     for p, metric in enumerate(METRICS):
         ax = fig.add_subplot(1, panels, p + 1)
@@ -61,11 +63,10 @@ def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[st
             title += f"\n(an arm of one seed: {level} Wilson interval over its episodes)"
         ax.set_title(title, fontsize=9)
         ax.grid(alpha=0.3, axis="y")
-    if runs is not None:
+    if curves is not None:
         ax = fig.add_subplot(1, panels, panels)
         for i, arm in enumerate(arms):
-            for k, folder in enumerate(runs.get(arm, [])):
-                frames, success = read_run(folder).series("success_rate")
+            for k, (frames, success) in enumerate(curves.get(arm, [])):
                 style = ("-", "--", ":", "-.")[i % 4]
                 ax.plot(frames, success, style, color=COLOURS[i % len(COLOURS)], lw=1, label=arm if k == 0 else None)
         ax.set_xlabel("frames")
@@ -84,6 +85,18 @@ def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[st
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(path)
     return fig
+
+
+def _curves(results: dict, runs: dict[str, list[Path]] | None) -> dict[str, list[tuple]] | None:
+    """Arm -> (frames, success rate) of each run's training batches: from the run folders when
+    given, else from the seeds' ``curve`` records; ``None`` when there are none."""
+    if runs is not None:
+        return {arm: [read_run(folder).series("success_rate") for folder in folders] for arm, folders in runs.items()}
+    found = {
+        arm: [(r["curve"]["frames"], r["curve"]["success_rate"]) for r in a["seeds"] if "curve" in r]
+        for arm, a in results["arms"].items()
+    }
+    return found if any(found.values()) else None
 
 
 def plot_sensing_grid(results: dict, actions: str = "mode", path: str | Path | None = None) -> Figure:
