@@ -32,7 +32,7 @@ import shutil
 import statistics
 import subprocess
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import torch
@@ -293,6 +293,7 @@ def run_comparison(
     command: str = "",
     judge_in: Sequence[str] | None = None,
     conditions: str = "not stated",
+    finish: Callable[[dict, Path], None] | None = None,
 ) -> dict:
     """Train (or reuse) and evaluate every arm and seed, then write ``<results_dir>/<name>.json``
     and ``<plots_dir>/<name>.png``; returns the results dictionary.
@@ -306,6 +307,7 @@ def run_comparison(
     overrides whose world every policy is evaluated in (e.g. a curriculum's last stage, which
     a curriculum arm may not have reached); ``None``: each run's own last world. ``conditions``:
     what else ran on the machine while the seeds trained, which the wall times depend on.
+    ``finish(results, plots_dir)``: adds a benchmark's own fields (and plots) before the file is written.
     """
     seeds = list(range(seeds)) if isinstance(seeds, int) else [int(s) for s in seeds]
     if not seeds or len(set(seeds)) != len(seeds) or min(seeds) < 0 or max(seeds) >= eval_seed:
@@ -368,12 +370,16 @@ def run_comparison(
     if compare is not None:
         a, b = compare
         results["comparison"] = compare_arms(a, results["arms"][a]["seeds"], b, results["arms"][b]["seeds"])
+    plots = Path(plots_dir or PLOTS)
+    if finish is not None:
+        plots.mkdir(parents=True, exist_ok=True)
+        finish(results, plots)
     results = _finite(results)
 
     out = Path(results_dir or RESULTS) / f"{name}.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(results, indent=1) + "\n")
-    plot = Path(plots_dir or PLOTS) / f"{name}.png"
+    plot = plots / f"{name}.png"
     plot_comparison(results, plot)  # the learning curves come from each seed's "curve"
     print_summary(results)
     print(f"wrote {out} and {plot}")
@@ -407,14 +413,17 @@ def cli(
     script: str | None = None,
     argv: Sequence[str] | None = None,
     judge_in: Sequence[str] | None = None,
+    finish: Callable[[dict, Path], None] | None = None,
 ) -> dict:
     """A benchmark's command line: ``--seeds N --frames F --episodes E --eval-seed S --threads T
-    [--arms A B ...] [--eval-only] [--runs DIR] [overrides ...]`` (overrides go to every arm).
+    [--arms A B ...] [--eval-only] [--runs DIR] [--out DIR] [--conditions TEXT] [overrides ...]``
+    (overrides go to every arm). ``--out``: where the results file and the plots go instead of
+    ``mingle/results`` and ``benchmarks/results``, so a run of your own keeps the kit's results.
 
     ``seeds`` and ``frames`` are the defaults; ``script`` (default ``<name>.py``) is the file in
     ``benchmarks/`` named in the recorded command, which spells out every option but
-    ``--eval-only`` (the file's numbers come from the runs that command trains). ``judge_in``:
-    see :func:`run_comparison`.
+    ``--eval-only``, ``--out`` and ``--conditions`` (the file's numbers come from the runs that
+    command trains). ``judge_in`` and ``finish``: see :func:`run_comparison`.
     """
     parser = argparse.ArgumentParser(description=description or f"compare {', '.join(arms)}")
     parser.add_argument("--seeds", type=int, default=seeds, help="training seeds 0 .. N-1 per arm")
@@ -425,6 +434,7 @@ def cli(
     parser.add_argument("--arms", nargs="+", choices=list(arms), default=list(arms), help="a subset of the arms")
     parser.add_argument("--eval-only", action="store_true", help="evaluate the existing runs, train nothing")
     parser.add_argument("--runs", default="runs", help="where the run folders go (<runs>/<name>/<arm>/seed<s>)")
+    parser.add_argument("--out", default=None, help="folder for the results file and plots (default: the kit's)")
     parser.add_argument(
         "--conditions", default="not stated", help="what else ran while the seeds trained (recorded for the wall times)"
     )
@@ -458,4 +468,7 @@ def cli(
         command=command,
         judge_in=judge_in,
         conditions=args.conditions,
+        results_dir=args.out,
+        plots_dir=args.out,
+        finish=finish,
     )

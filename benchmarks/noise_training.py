@@ -25,11 +25,11 @@ The 2 x 2 plot goes to ``benchmarks/results/noise_training_grid.png``.
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import tempfile
+from pathlib import Path
 
-from compare import ACTIONS, PLOTS, RESULTS, cli, compare_arms, run_comparison, summarize_arm
+from compare import ACTIONS, cli, compare_arms, run_comparison, summarize_arm
 
 import mingle
 from mingle.training.comparison import plot_sensing_grid
@@ -77,18 +77,10 @@ def runs_folder() -> str:
     return parser.parse_known_args()[0].runs
 
 
-if __name__ == "__main__":
-    results = cli(
-        "noise_training",
-        ARMS,
-        compare=("noisy", "clean"),
-        seeds=5,
-        frames=600_000,
-        description=__doc__.splitlines()[0],
-        judge_in=COMMON,
-    )
+def judge_sensed_noisy(results: dict, plots: Path) -> None:
+    """The same runs judged again with noisy sensing, what noise costs each arm, and the 2 x 2 plot."""
     seeds = [r["seed"] for r in results["arms"]["clean"]["seeds"]]
-    with tempfile.TemporaryDirectory() as scratch:  # the same runs, judged with noisy sensing
+    with tempfile.TemporaryDirectory() as scratch:
         noisy = run_comparison(
             "noise_training",
             ARMS,
@@ -114,10 +106,22 @@ if __name__ == "__main__":
     results["sensing_cost"] = {
         arm: sensing_cost(results["arms"][arm]["seeds"], noisy["arms"][arm]["seeds"]) for arm in ARMS
     }
-    (RESULTS / "noise_training.json").write_text(json.dumps(results, indent=1) + "\n")
-    plot_sensing_grid(results, path=PLOTS / "noise_training_grid.png")
+    plot_sensing_grid(results, path=plots / "noise_training_grid.png")
     for actions in ACTIONS:
         print(f"sensed noisy, {actions}: {results['sensed_noisy']['comparison'][actions]['statement']}")
         for arm in ARMS:
             row = results["sensing_cost"][arm][actions]["success_rate"]
             print(f"  {arm}: success sensed noisy - clean {row['mean']:+.3f} {row['t_interval']}")
+
+
+if __name__ == "__main__":
+    cli(
+        "noise_training",
+        ARMS,
+        compare=("noisy", "clean"),
+        seeds=5,
+        frames=600_000,
+        description=__doc__.splitlines()[0],
+        judge_in=COMMON,
+        finish=judge_sensed_noisy,
+    )

@@ -22,7 +22,6 @@ what ``distance`` and ``time`` add to ``progress``), and each run's training cur
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from compare import cli, compare_arms
@@ -43,20 +42,23 @@ ARMS = {
     "potential": [*COMMON, "+env.reward={distance: 0.0, time: 0.0}"],
 }
 
-RESULTS = Path(__file__).resolve().parents[1] / "mingle" / "results" / "shaping_corridor.json"
+
+def potential_comparison(results: dict, plots: Path) -> None:
+    """Potential minus shaped: what ``distance`` and ``time`` add to ``progress``."""
+    if {"potential", "shaped"} <= set(results["arms"]):
+        potential, shaped = results["arms"]["potential"]["seeds"], results["arms"]["shaped"]["seeds"]
+        results["potential_comparison"] = compare_arms("potential", potential, "shaped", shaped)
+        for actions in ("sampled", "mode"):
+            print(f"{actions}: {results['potential_comparison'][actions]['statement']}")
+
 
 if __name__ == "__main__":
-    results = cli(
+    cli(
         "shaping_corridor",
         ARMS,
         compare=("shaped", "sparse"),
         seeds=5,
         frames=600_000,
         description=__doc__.splitlines()[0],
+        finish=potential_comparison,
     )
-    if {"potential", "shaped"} <= set(results["arms"]):
-        potential, shaped = results["arms"]["potential"]["seeds"], results["arms"]["shaped"]["seeds"]
-        results["potential_comparison"] = compare_arms("potential", potential, "shaped", shaped)
-        RESULTS.write_text(json.dumps(results, indent=1) + "\n")
-        print(results["potential_comparison"]["sampled"]["statement"])
-        print(results["potential_comparison"]["mode"]["statement"])

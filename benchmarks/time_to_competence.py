@@ -21,7 +21,6 @@ mean over seeds: success >= 0.9 sampled and >= 0.8 by the mode, collision-free >
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from compare import cli, compare_arms
@@ -30,7 +29,6 @@ from mingle.training.config import ORIGINAL_SIGNAL, UNTUNED
 
 ARMS = {"tuned": [], "fixed": list(UNTUNED), "original": [*UNTUNED, *ORIGINAL_SIGNAL]}
 GOAL = {"success_rate/sampled": 0.9, "success_rate/mode": 0.8, "collision_free_rate/sampled": 0.95}
-RESULTS = Path(__file__).resolve().parents[1] / "mingle" / "results" / "time_to_competence.json"
 
 
 def goal_block(results: dict) -> dict:
@@ -45,22 +43,26 @@ def goal_block(results: dict) -> dict:
     return out
 
 
+def finish(results: dict, plots: Path) -> None:
+    """The goal block, and the signal's own effect at the untuned step size."""
+    results["goal"] = goal_block(results)
+    if {"fixed", "original"} <= set(results["arms"]):
+        fixed, original = results["arms"]["fixed"]["seeds"], results["arms"]["original"]["seeds"]
+        results["signal_comparison"] = compare_arms("fixed", fixed, "original", original)
+    for key, row in results["goal"].items():
+        arms = ", ".join(
+            f"{a} {v['mean']:.3f} ({'met' if v['met'] else 'missed'})" for a, v in row.items() if a != "target"
+        )
+        print(f"goal {key} >= {row['target']}: {arms}")
+
+
 if __name__ == "__main__":
-    results = cli(
+    cli(
         "time_to_competence",
         ARMS,
         compare=("tuned", "fixed"),
         seeds=5,
         frames=3_000_000,
         description=__doc__.splitlines()[0],
+        finish=finish,
     )
-    results["goal"] = goal_block(results)
-    if {"fixed", "original"} <= set(results["arms"]):  # the signal's own effect, at the untuned step size
-        fixed, original = results["arms"]["fixed"]["seeds"], results["arms"]["original"]["seeds"]
-        results["signal_comparison"] = compare_arms("fixed", fixed, "original", original)
-    RESULTS.write_text(json.dumps(results, indent=2) + "\n")
-    for key, row in results["goal"].items():
-        arms = ", ".join(
-            f"{a} {v['mean']:.3f} ({'met' if v['met'] else 'missed'})" for a, v in row.items() if a != "target"
-        )
-        print(f"goal {key} >= {row['target']}: {arms}")

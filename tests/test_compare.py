@@ -344,3 +344,24 @@ def test_each_seed_carries_its_training_curve(first):
             assert curve["frames"] == [float(r["frames"]) for r in rows]
             assert curve["frames"][-1] == record["frames"] == FRAMES
             assert curve["success_rate"] == pytest.approx([float(r["success_rate"]) for r in rows])
+
+
+def test_out_keeps_the_kits_results_and_finish_adds_fields_before_writing(first, monkeypatch, tmp_path):
+    root, _, _ = first
+    monkeypatch.setattr(compare, "RESULTS", tmp_path / "kit-results")  # must stay untouched
+    monkeypatch.setattr(compare, "PLOTS", tmp_path / "kit-plots")
+    seen = {}
+
+    def finish(results, plots):
+        seen["plots"] = plots
+        results["extra"] = {"arms": list(results["arms"])}
+
+    argv = ["--seeds", "2", "--frames", str(FRAMES), "--episodes", "200", "--threads", "1"]
+    argv += ["--runs", str(root / "runs"), "--eval-only", "--out", str(tmp_path / "mine")]
+    out = compare.cli("tiny", ARMS, argv=argv, finish=finish)
+    assert not (tmp_path / "kit-results").exists() and not (tmp_path / "kit-plots").exists()
+    assert seen["plots"] == tmp_path / "mine"
+    on_disk = json.loads((tmp_path / "mine" / "tiny.json").read_text())
+    assert on_disk["extra"] == {"arms": ["mappo", "ippo"]} == out["extra"]
+    assert (tmp_path / "mine" / "tiny.png").is_file()
+    assert "--out" not in out["command"]

@@ -54,7 +54,7 @@ def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[st
                 ax.errorbar([x + 0.12], [row["mean"]], yerr=err, fmt=marker, color=colour, ms=8, capsize=4, mec="k")
                 ticks.append(x + 0.06)
                 labels.append(f"{arm}\n{actions}")
-        ax.set_xticks(ticks, labels, fontsize=8)
+        ax.set_xticks(ticks, labels, fontsize=8 if max(map(len, arms)) < 9 else 7)  # long names would touch
         ax.set_xlim(-0.6, len(arms) - 0.4)
         ax.set_ylim(-0.05, 1.05)  # every metric is a rate
         level = f"{results.get('confidence', 0.95):.0%}"
