@@ -695,6 +695,7 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "critic_speed": (lambda: mingle.benchmark_results("critic_speed"), render_critic_speed),
     "throughput": (lambda: mingle.benchmark_results("throughput"), render_throughput),
     "reproduce_mappo_vs_ippo": (lambda: mingle.benchmark_results("reproduce_mappo_vs_ippo"), render_reproduce),
+    "reproduce_shaping_corridor": (lambda: mingle.benchmark_results("reproduce_shaping_corridor"), render_reproduce),
     "parity_navigation": (lambda: mingle.benchmark_results("parity_navigation"), render_parity),
     "noise_training": (lambda: mingle.benchmark_results("noise_training"), render_noise_training),
     "book_build": (lambda: optional_results("book_build"), render_book_build),
