@@ -20,7 +20,7 @@ def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[st
     over seeds (large, filled; an arm of one seed gets the Wilson interval of its episodes
     instead), per arm and way of acting; and the success rate of the training batches against
     frames, one line per run, read from ``runs`` (arm -> run folders) or, without them, from the
-    seeds' ``curve`` records when the file has them. Saved to ``path`` when given; returns the
+    seeds' ``curve`` records when the file has them (a full-width row below). Saved to ``path`` when given; returns the
     figure (a notebook shows it).
 
     >>> fig = plot_comparison(benchmark_results("time_to_competence"))
@@ -30,10 +30,10 @@ def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[st
 
     arms = list(results["arms"])
     curves = _curves(results, runs)
-    panels = len(METRICS) + (curves is not None)
-    fig = Figure(figsize=(4.2 * panels, 3.8), dpi=110)
+    rows = 1 + (curves is not None)  # the learning curves get a row of their own, full width
+    fig = Figure(figsize=(4.2 * len(METRICS), 3.8 * rows), dpi=110)
     for p, metric in enumerate(METRICS):
-        ax = fig.add_subplot(1, panels, p + 1)
+        ax = fig.add_subplot(rows, len(METRICS), p + 1)
         single = False
         ticks, labels = [], []
         for i, arm in enumerate(arms):
@@ -64,7 +64,7 @@ def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[st
         ax.set_title(title, fontsize=9)
         ax.grid(alpha=0.3, axis="y")
     if curves is not None:
-        ax = fig.add_subplot(1, panels, panels)
+        ax = fig.add_subplot(rows, 1, rows)
         for i, arm in enumerate(arms):
             for k, (frames, success) in enumerate(curves.get(arm, [])):
                 style = ("-", "--", ":", "-.")[i % 4]
