@@ -340,8 +340,8 @@ def run_comparison(
     results = results_header(command, frames, episodes, eval_seed, judged_in=world, conditions=conditions)
     for arm, overrides in arms.items():
         records = []
-        for s in seeds:
-            final = run_dir(runs, name, arm, s) / "checkpoints" / "final.pt"
+        for s, folder in zip(seeds, folders[arm], strict=True):
+            final = folder / "checkpoints" / "final.pt"
             saved = mingle.load_checkpoint(final)
             evaluation = evaluate_checkpoint(final, episodes, eval_seed, world=world)
             records.append(
@@ -352,13 +352,11 @@ def run_comparison(
                     "evaluation": evaluation,
                 }
             )
-            folder = run_dir(runs, name, arm, s)
-            if (folder / "progress.csv").is_file():
-                records[-1]["curve"] = training_curve(folder)
-            if (folder / "curriculum.csv").is_file():  # when each stage began, in frames
-                records[-1]["stages"] = [
-                    {"name": t["name"], "frames": t["frames"]} for t in read_run(folder).transitions
-                ]
+            if (folder / "progress.csv").is_file():  # the run's log, read once for its curve and stages
+                run = read_run(folder)
+                records[-1]["curve"] = training_curve(run.history)
+                if run.transitions:  # a curriculum: when each stage began, in frames
+                    records[-1]["stages"] = [{"name": t["name"], "frames": t["frames"]} for t in run.transitions]
             rates = ", ".join(f"{a} {evaluation[a]['success_rate']:.3f}" for a in ACTIONS)
             print(f"{arm} seed {s}: success {rates} on {episodes} episodes", flush=True)
         results["arms"][arm] = {
@@ -389,11 +387,10 @@ def run_comparison(
 CURVE = ("frames", "success_rate", "arrival_rate", "collision_free_rate")
 
 
-def training_curve(folder: Path) -> dict[str, list[float]]:
-    """A run's learning curve from its ``progress.csv``: per training batch, the frames so far and
-    the batch's success, arrival and collision-free rates. These are the training seeds' own
+def training_curve(history: list[dict]) -> dict[str, list[float]]:
+    """A run's learning curve from its ``progress.csv`` rows: per training batch, the frames so far
+    and the batch's success, arrival and collision-free rates. These are the training seeds' own
     episodes with sampled actions, so they show how learning went, not how good the policy is."""
-    history = read_run(folder).history
     return {key: [float(row[key]) for row in history] for key in CURVE}
 
 

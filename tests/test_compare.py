@@ -6,6 +6,7 @@ import importlib.util
 import json
 import re
 import shlex
+import shutil
 import statistics
 import sys
 from pathlib import Path
@@ -365,3 +366,16 @@ def test_out_keeps_the_kits_results_and_finish_adds_fields_before_writing(first,
     assert on_disk["extra"] == {"arms": ["mappo", "ippo"]} == out["extra"]
     assert (tmp_path / "mine" / "tiny.png").is_file()
     assert "--out" not in out["command"]
+
+
+def test_a_curriculum_runs_stages_are_recorded_from_its_log(first, tmp_path):
+    root, _, _ = first
+    runs = tmp_path / "runs"
+    shutil.copytree(root / "runs", runs)
+    log = runs / "tiny" / "mappo" / "seed0" / "curriculum.csv"
+    log.write_text("stage,name,frames,reason\n0,two,0,start\n1,four,640,rolling success 0.61\n")
+    out = run(tmp_path, eval_only=True, runs=runs)
+    staged = out["arms"]["mappo"]["seeds"][0]
+    assert staged["stages"] == [{"name": "two", "frames": 0}, {"name": "four", "frames": 640}]
+    assert all("stages" not in r for a in out["arms"].values() for r in a["seeds"] if r is not staged)
+    assert staged["curve"]["frames"][-1] == FRAMES  # the same log gives the curve

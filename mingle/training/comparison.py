@@ -18,10 +18,10 @@ MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[str, list[Path]] | None = None) -> Figure:
     """Per metric a panel of per-seed points (small, hollow) and the mean with its t-interval
     over seeds (large, filled; an arm of one seed gets the Wilson interval of its episodes
-    instead), per arm and way of acting; and the success rate of the training batches against
-    frames, one line per run, read from ``runs`` (arm -> run folders) or, without them, from the
-    seeds' ``curve`` records when the file has them (a full-width row below). Saved to ``path`` when given; returns the
-    figure (a notebook shows it).
+    instead), per arm and way of acting; below them, full width, the success rate of the
+    training batches against frames, one line per run, read from ``runs`` (arm -> run folders)
+    or, without them, from the seeds' ``curve`` records when the file has them. Saved to
+    ``path`` when given; returns the figure (a notebook shows it).
 
     >>> fig = plot_comparison(benchmark_results("time_to_competence"))
     >>> [ax.get_title().split(":")[0] for ax in fig.axes]
