@@ -8,6 +8,7 @@ import re
 import shlex
 import shutil
 import statistics
+import subprocess
 import sys
 from pathlib import Path
 
@@ -379,3 +380,22 @@ def test_a_curriculum_runs_stages_are_recorded_from_its_log(first, tmp_path):
     assert staged["stages"] == [{"name": "two", "frames": 0}, {"name": "four", "frames": 640}]
     assert all("stages" not in r for a in out["arms"].values() for r in a["seeds"] if r is not staged)
     assert staged["curve"]["frames"][-1] == FRAMES  # the same log gives the curve
+
+
+def test_the_commit_is_dirty_for_changed_code_but_not_for_a_run_folder_in_training(tmp_path, monkeypatch):
+    def git(*args):
+        subprocess.run(["git", *args], cwd=tmp_path, check=True, capture_output=True)
+
+    (tmp_path / "benchmarks" / "checkpoints").mkdir(parents=True)
+    (tmp_path / "benchmarks" / "checkpoints" / "progress.csv").write_text("frames\n0\n")
+    (tmp_path / "kit.py").write_text("x = 1\n")
+    git("init", "-q")
+    git("add", ".")
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "start")
+    monkeypatch.setattr(compare, "ROOT", tmp_path)
+    clean = compare.git_commit()
+    assert re.fullmatch(r"[0-9a-f]{40}", clean)
+    (tmp_path / "benchmarks" / "checkpoints" / "progress.csv").write_text("frames\n0\n100\n")  # a training writes
+    assert compare.git_commit() == clean
+    (tmp_path / "kit.py").write_text("x = 2\n")
+    assert compare.git_commit() == clean + "-dirty"
