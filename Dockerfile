@@ -7,8 +7,10 @@
 # Versions are pinned in requirements-ci.txt (tests/test_dockerfile.py keeps this file in step).
 FROM python:3.11-slim-bookworm
 
+# Programs the Makefile and the tests run besides Python's (tests/test_dockerfile.py checks
+# the list against every subprocess call in tests/ and the Makefile's test recipes).
 RUN apt-get update \
-    && apt-get install -y --no-install-recommends make \
+    && apt-get install -y --no-install-recommends make git \
     && rm -rf /var/lib/apt/lists/*
 
 # The Makefile installs into $(VENV) unless $(VENV)/.installed exists: point it at this one.

@@ -6,20 +6,23 @@
 # and a few more:
 #   make book-fresh    the book with every chapter run again (CI, releases)
 #   make browser-test  the rendered book in headless Chromium (see tools/browser_test.py)
-#   make colab-check   chapters 0-5 with the newest torch pip installs here (tools/colab_check.sh)
+#   make colab-check   every chapter with the newest torch pip installs here (tools/colab_check.sh)
 PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 BIN    := $(VENV)/bin
 JB_FLAGS := -W -n --keep-going
+TORCH_INDEX ?= https://download.pytorch.org/whl/cpu
 
 .PHONY: book book-fresh test lint unit nbval students book-check browser-test colab-check notebooks demo bench clean
 
 $(VENV)/.installed: pyproject.toml requirements-ci.txt
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	# torch first and pinned: an unpinned torch would pull a multi-GB CUDA build
-	$(PY) -m pip install -q torch==2.13.0
+	# torch first and pinned, from PyTorch's CPU index where it answers: on Linux the default
+	# index serves the multi-GB CUDA build. Where that index is unreachable, the default one.
+	$(PY) -m pip install -q torch==2.13.0 --index-url $(TORCH_INDEX) --retries 0 --timeout 20 \
+		|| $(PY) -m pip install -q torch==2.13.0
 	$(PY) -m pip install -q -r requirements-ci.txt
 	$(PY) -m pip install -q --no-deps -e .
 	touch $@

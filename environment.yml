@@ -30,6 +30,9 @@ dependencies:
       - nbval==0.11.0
       - ipywidgets==8.1.9
       - ipykernel==7.4.0
+      - nbclient==0.11.0
+      - nbformat==5.11.1
+      - ipython==9.19.1
       - playwright==1.66.0
       # mingle.export_policy's ONNX file
       - onnx==1.23.2

@@ -423,7 +423,8 @@ def cli(
     command trains). ``judge_in`` and ``finish``: see :func:`run_comparison`.
     """
     parser = argparse.ArgumentParser(description=description or f"compare {', '.join(arms)}")
-    parser.add_argument("--seeds", type=int, default=seeds, help="training seeds 0 .. N-1 per arm")
+    parser.add_argument("--seeds", type=int, default=seeds, help="training seeds per arm: F .. F+N-1")
+    parser.add_argument("--first-seed", type=int, default=0, help="F, the first training seed (pilots: >= 100)")
     parser.add_argument("--frames", type=int, default=frames, help="frames per run")
     parser.add_argument("--episodes", type=int, default=500, help="evaluation episodes per seed (>= 200)")
     parser.add_argument("--eval-seed", type=int, default=10_000, help="first evaluation seed")
@@ -439,9 +440,11 @@ def cli(
     args = parser.parse_args(argv)
     if args.episodes < 200:
         parser.error(f"--episodes must be >= 200 for a results file, got {args.episodes}")
-    if args.seeds < 1 or args.frames < 1:
-        parser.error("--seeds and --frames must be positive")
+    if args.seeds < 1 or args.frames < 1 or args.first_seed < 0:
+        parser.error("--seeds and --frames must be positive, --first-seed >= 0")
     command = f"python benchmarks/{script or name + '.py'} --seeds {args.seeds} --frames {args.frames}"
+    if args.first_seed:
+        command += f" --first-seed {args.first_seed}"
     command += f" --episodes {args.episodes} --eval-seed {args.eval_seed} --threads {args.threads}"
     if args.arms != list(arms):
         command += " --arms " + " ".join(args.arms)
@@ -454,7 +457,7 @@ def cli(
     return run_comparison(
         name,
         chosen,
-        args.seeds,
+        list(range(args.first_seed, args.first_seed + args.seeds)),
         args.frames,
         episodes=args.episodes,
         eval_seed=args.eval_seed,

@@ -8,7 +8,8 @@ only in the signal: ``fixed`` has the horizon as truncation with GAE bootstrappi
 time left in the critic's state, ``progress`` potential-based for gamma plus the named
 ``distance`` cost; ``original`` restores the kit's earlier signal by options (horizon as
 terminal, no time in the state, ``progress = 10 (d_prev - d)``), which
-``tests/test_original_signal.py`` checks bit for bit against the earlier kit. ``tuned`` against
+``tests/test_original_signal.py`` checks against the earlier kit (to a tolerance: the record
+comes from another CPU). ``tuned`` against
 ``fixed`` measures the tuning (``comparison``), ``fixed`` against ``original`` the signal
 (``signal_comparison``). The goal, on the
 mean over seeds: success >= 0.9 sampled and >= 0.8 by the mode, collision-free >= 0.95, within

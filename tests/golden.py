@@ -1,13 +1,16 @@
-"""The shipped teams' behaviour, recorded once so that a refactoring can be checked bitwise.
+"""The shipped teams' behaviour, recorded once so that a change of the kit can be checked
+against it (to the tolerances in ``tests/test_golden.py``: records travel between CPUs).
 
 ``python tests/golden.py NAME ...`` records into ``tests/data/golden.pt``, for each named team
 (a shipped checkpoint, or ``doors-4-original``: the team shipped as ``doors-4`` until the
 signal was fixed, kept under ``benchmarks/checkpoints/teams/``), on a fixed world (its
-options, 8 environments, seed 123, one thread, CPU): the first 50 deterministic actions, and
-per episode the success flag, the contacts begun and each robot's return under the signal the
-team was trained with. Success, contacts and actions depend only on the world and the actor.
-Record a team once, when it is shipped: re-recording an old one would only compare the code
-with itself.
+options, 8 environments, seed 123, one thread, CPU): the first 50 deterministic actions, each
+robot's reward summed over those 50 steps, and per episode the success flag, the contacts begun
+and each robot's return under the signal the team was trained with. Success, contacts and
+actions depend only on the world and the actor. Record a team once, when it is shipped:
+re-recording an old one would only compare the code with itself. (``early_returns`` was added
+to the three teams' records on an AMD EPYC at a commit whose actions, success, contacts and
+returns matched their Intel Xeon records to the tolerances of ``tests/test_golden.py``.)
 """
 
 from __future__ import annotations
@@ -44,6 +47,7 @@ def record(name: str, **env_overrides) -> dict[str, torch.Tensor]:
         "success": per["success_rate"].clone(),
         "contacts": contacts.clone(),
         "returns": episodes["next", "agents", "reward"].squeeze(-1).sum(1).clone(),
+        "early_returns": episodes["next", "agents", "reward"][:, :ACTION_STEPS].squeeze(-1).sum(1).clone(),
     }
 
 
@@ -51,7 +55,12 @@ if __name__ == "__main__":
     import sys
 
     data = torch.load(PATH, weights_only=True) if PATH.is_file() else {}
-    for name in sys.argv[1:]:
+    names = sys.argv[1:]
+    if names[:1] == ["--add-early-returns"]:  # a new field for records that still hold (see above)
+        for name in names[1:]:
+            data[name]["early_returns"] = record(name, **TRAINED_UNDER[name])["early_returns"]
+        names = []
+    for name in names:
         data[name] = record(name, **TRAINED_UNDER[name])
         print(name, "success", data[name]["success"].tolist(), "contacts", data[name]["contacts"].tolist())
     PATH.parent.mkdir(parents=True, exist_ok=True)

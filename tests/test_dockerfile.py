@@ -90,3 +90,41 @@ def test_dockerignore_keeps_local_builds_out():
     ignored = (ROOT / ".dockerignore").read_text().split()
     for entry in (".venv", "_build", "runs", ".git"):
         assert entry in ignored
+
+
+def apt_packages(text: str) -> set[str]:
+    """The packages the Dockerfile's ``apt-get install`` lines name."""
+    out = set()
+    for line in re.findall(r"apt-get install ([^\n&]*)", text):
+        out |= {w for w in line.replace("\\", " ").split() if not w.startswith("-")}
+    return out
+
+
+def programs_the_tests_run() -> set[str]:
+    """The program of every ``subprocess`` call in ``tests/`` whose command is a list opening with
+    a string literal (``subprocess.run(["git", ...])``)."""
+    import ast
+
+    found = set()
+    for path in (ROOT / "tests").glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
+                owner = node.func.value
+                if isinstance(owner, ast.Name) and owner.id == "subprocess" and node.args:
+                    first = node.args[0]
+                    if isinstance(first, ast.List) and first.elts and isinstance(first.elts[0], ast.Constant):
+                        found.add(first.elts[0].value)
+    return found
+
+
+def test_every_program_the_tests_run_is_installed_in_the_image():
+    # the venv provides python and the packages' commands; anything else must come from apt-get
+    from_venv = {"python", "python3", "ruff", "jupyter-book", "jupytext", "pytest"}
+    needed = (programs_the_tests_run() | {"make"}) - from_venv
+    missing = needed - apt_packages(dockerfile())
+    assert not missing, f"the tests run {sorted(missing)}, which the Dockerfile does not install"
+
+
+def test_the_program_scan_finds_git_and_the_apt_scan_reads_lists():
+    assert "git" in programs_the_tests_run()  # tests/test_compare.py runs git
+    assert apt_packages("RUN apt-get install -y --no-install-recommends make git \\\n && rm") == {"make", "git"}

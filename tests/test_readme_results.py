@@ -212,6 +212,8 @@ def test_a_reproduction_flags_a_difference_beyond_the_tolerance_and_places_the_f
     data = {
         "command": "python benchmarks/reproduce.py x a --seed 0",
         "commit": "abcdef0123",
+        "machine": "Some CPU, 2 logical cores",
+        "same_machine": True,
         "tolerance": 0.01,
         "rerun": {
             "seed": 0,
@@ -237,6 +239,30 @@ def test_a_reproduction_flags_a_difference_beyond_the_tolerance_and_places_the_f
     assert "| seed 0 again | sampled | 0.500 | 0.500 | +0.000 | yes |" in body
     assert "| seed 0 again | mode | 0.300 | 0.320 | +0.020 | **no** |" in body
     assert "sampled 0.610, outside the arm's t-interval [0.400, 0.600] and inside the published seeds' range" in body
+    assert "ran on the results file's machine and thread count: Some CPU" in body
+
+
+def test_a_reproduction_on_another_cpu_is_held_to_the_published_range_not_the_tolerance():
+    rerun = {"published": 0.5, "rerun": 0.56, "difference": 0.06, "within_tolerance": False}
+    data = {
+        "command": "python benchmarks/reproduce.py x a --seed 0 --tag other",
+        "commit": "abcdef0123",
+        "machine": "Other CPU, 2 logical cores",
+        "same_machine": False,
+        "tolerance": 0.01,
+        "rerun": {
+            "seed": 0,
+            "actions": {
+                "sampled": {**rerun, "inside_published_range": True},
+                "mode": {**rerun, "rerun": 0.9, "difference": 0.4, "inside_published_range": False},
+            },
+        },
+    }
+    body = tool.render("reproduce_mappo_vs_ippo", data)
+    assert "| run | actions | published | now | difference | inside the published seeds' range |" in body
+    assert "| seed 0 again | sampled | 0.500 | 0.560 | +0.060 | yes |" in body
+    assert "| seed 0 again | mode | 0.500 | 0.900 | +0.400 | **no** |" in body
+    assert "another CPU than the results file's: Other CPU" in body
 
 
 def test_a_one_seed_candidate_gets_a_row_per_seed_with_wilson_intervals():
@@ -264,3 +290,24 @@ def test_a_one_seed_candidate_gets_a_row_per_seed_with_wilson_intervals():
     assert lines[2].startswith("| `cd-fixed`, seed 0 | 12M | 0.500 [0.237, 0.763] |")
     assert lines[4].startswith("| `cd` recipe, seed 1 | 12M | 0.200 [")
     assert "1 candidate seed(s) against 2" in lines[-1] and "+0.200 sampled, +0.100 by the mode" in lines[-1]
+
+
+def test_golden_drift_lists_each_teams_largest_gaps():
+    team = {
+        "actions": 7.4e-5,
+        "returns": 0.63,
+        "early_returns": 0.0,
+        "success_episodes_differing": 1,
+        "contacts_episodes_differing": 0,
+    }
+    data = {
+        "command": "python benchmarks/golden_drift.py",
+        "commit": "abcdef0123",
+        "machine": "AMD EPYC, 2 logical cores",
+        "threads": 1,
+        "recorded_on": "Intel Xeon",
+        "teams": {"doors-4": team},
+    }
+    body = tool.render("golden_drift", data)
+    assert "| `doors-4` | 7.4e-05 | 0.63 | 0.0e+00 | 1 | 0 |" in body
+    assert "AMD EPYC against records made on Intel Xeon" in body

@@ -5,8 +5,9 @@
 # pip's newest within any local cap; a CUDA build of several GB), then exactly what the
 # chapters' Colab cell installs, with the kit from this checkout instead of the git URL. It
 # checks that torchrl's and tensordict's compiled extensions load against that torch, then runs
-# chapters 0 to 5 (up to CTDE, the pipeline chapter included) in fast mode under nbval.
-# The last lines printed are the versions and the outcome, for the README's table.
+# every chapter in fast mode under nbval. It runs on this machine's Python (3.11 here; Colab's
+# newer Python is untested by it), and prints which. The last lines printed are the versions
+# and the outcome, for the README's table.
 #
 #   make colab-check                              # newest torch pip will give here
 #   make colab-check COLAB_TORCH=torch==2.15.0    # a named release
@@ -34,10 +35,10 @@ for ext in ("torchrl._torchrl", "tensordict._C"):
     except Exception as err:  # report rather than stop: the chapters show whether it matters
         print(f"{ext}: FAILS to load: {type(err).__name__}: {err}")
 PY
-chapters=$(ls notebooks/0[0-5]_*.ipynb)
+chapters=$(ls notebooks/[0-9][0-9]_*.ipynb)
 status=0
 MINGLE_FAST=1 MINGLE_STATIC=1 MINGLE_STRICT_CHECKS=1 "$VENV/bin/python" -m pytest -p no:cacheprovider -q \
     --nbval-lax $chapters || status=$?
-"$VENV/bin/python" -c "import torch; print('colab-check: torch', torch.__version__, end=' ')"
-if [ "$status" = 0 ]; then echo "chapters 0-5 pass"; else echo "chapters 0-5 FAIL (pytest exit $status)"; fi
+"$VENV/bin/python" -c "import platform, torch; print('colab-check: Python', platform.python_version(), 'torch', torch.__version__, end=' ')"
+if [ "$status" = 0 ]; then echo "every chapter passes"; else echo "chapters FAIL (pytest exit $status)"; fi
 exit "$status"

@@ -501,9 +501,13 @@ def render_parity(data: dict) -> str:
 
 
 def render_reproduce(data: dict) -> str:
-    """A published seed trained again (its evaluation then and now) and a fresh seed against the arm."""
+    """A published seed trained again (its evaluation then and now) and a fresh seed against the arm.
+    On the machine that made the results file the rerun is held to the tolerance; on another CPU
+    to the published seeds' range (rounding differs, so it is another draw of the seed spread)."""
+    same = data["same_machine"]
     rows = []
     for actions, r in data["rerun"]["actions"].items():
+        held = r["within_tolerance"] if same else r["inside_published_range"]
         rows.append(
             [
                 f"seed {data['rerun']['seed']} again",
@@ -511,14 +515,17 @@ def render_reproduce(data: dict) -> str:
                 num(r["published"]),
                 num(r["rerun"]),
                 num(r["difference"], "+.3f"),
-                "yes" if r["within_tolerance"] else "**no**",
+                "yes" if held else "**no**",
             ]
         )
+    check = f"within ±{data['tolerance']}" if same else "inside the published seeds' range"
     lines = table(
-        ["run", "actions", "published", "now", "difference", f"within ±{data['tolerance']}"],
+        ["run", "actions", "published", "now", "difference", check],
         ["---", "---", "---:", "---:", "---:", "---"],
         rows,
     )
+    where = "the results file's machine and thread count" if same else "another CPU than the results file's"
+    lines.append(f"\nThe rerun ran on {where}: {data['machine'].split(',')[0]}")
     text = "\n".join(lines)
     if "fresh" in data:
         parts = []
@@ -529,8 +536,33 @@ def render_reproduce(data: dict) -> str:
                 f"{actions} {num(f['success_rate'])}, {where} the arm's t-interval {interval(f['t_interval'])} "
                 f"and {among} the published seeds' range {interval(f['published_range'])}"
             )
-        text += f"\n\nFresh seed {data['fresh']['seed']}: " + "; ".join(parts)
+        text += f".\n\nFresh seed {data['fresh']['seed']}: " + "; ".join(parts)
     return text + f" (`{data['command']}`, commit `{data['commit'][:7]}`)."
+
+
+def render_golden_drift(data: dict) -> str:
+    """This machine's shipped teams against their golden records: the largest gap of each field."""
+    rows = [
+        [
+            f"`{name}`",
+            f"{t['actions']:.1e}",
+            num(t["returns"], ".2f"),
+            f"{t['early_returns']:.1e}",
+            str(t["success_episodes_differing"]),
+            str(t["contacts_episodes_differing"]),
+        ]
+        for name, t in data["teams"].items()
+    ]
+    lines = table(
+        ["team", "actions (50 steps)", "returns (episode)", "rewards (50 steps)", "success flips", "contact flips"],
+        ["---", "---:", "---:", "---:", "---:", "---:"],
+        rows,
+    )
+    return "\n".join(lines) + (
+        f"\n\nLargest absolute gaps, {data['machine'].split(',')[0]} against records made on "
+        f"{data['recorded_on']} (8 episodes per team, {data['threads']} thread; `{data['command']}`, "
+        f"commit `{data['commit'][:7]}`)."
+    )
 
 
 def render_noise_training(data: dict) -> str:
@@ -696,6 +728,11 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "throughput": (lambda: mingle.benchmark_results("throughput"), render_throughput),
     "reproduce_mappo_vs_ippo": (lambda: mingle.benchmark_results("reproduce_mappo_vs_ippo"), render_reproduce),
     "reproduce_shaping_corridor": (lambda: mingle.benchmark_results("reproduce_shaping_corridor"), render_reproduce),
+    "golden_drift": (lambda: mingle.benchmark_results("golden_drift"), render_golden_drift),
+    "reproduce_shaping_corridor_amd_epyc": (
+        lambda: mingle.benchmark_results("reproduce_shaping_corridor_amd_epyc"),
+        render_reproduce,
+    ),
     "parity_navigation": (lambda: mingle.benchmark_results("parity_navigation"), render_parity),
     "noise_training": (lambda: mingle.benchmark_results("noise_training"), render_noise_training),
     "book_build": (lambda: optional_results("book_build"), render_book_build),

@@ -33,7 +33,7 @@ from .schema import (
 
 #: Overrides that restore the kit's learning signal from before it was fixed (the horizon as a
 #: terminal, ``progress = 10 (d_prev - d)``, no time left in the state), for comparisons;
-#: ``tests/test_original_signal.py`` checks them bit for bit against that kit.
+#: ``tests/test_original_signal.py`` checks them against that kit, to a tolerance measured across CPUs.
 ORIGINAL_SIGNAL = (
     "env.horizon_as_terminal=true",
     "+env.time_in_state=false",
