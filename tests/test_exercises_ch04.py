@@ -200,3 +200,11 @@ def test_expand_flags_matches_the_kits_training_loop():
     batch = TensorDict({("next", "done"): flags}, batch_size=[4, 7])
     expand_team_flags(batch, torch.Size([4, 7, 3, 1]))
     assert torch.equal(ex.solution("expand_flags")(flags, 3), batch["next", "agents", "done"])
+
+
+def test_critic_keys_in_the_other_order_fail_and_the_hint_says_order_matters():
+    def state_first(algo):
+        return ["state", ("agents", "observation")] if algo == "mappo" else [("agents", "observation")]
+
+    result = ex.assess("critic_in_keys", state_first)
+    assert result.status == "failed" and "in that order" in result.message

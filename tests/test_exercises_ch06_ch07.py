@@ -160,3 +160,21 @@ def test_the_shaped_return_telescopes_and_keeps_the_ranking_only_with_a_terminal
     assert (flipped[0] - flipped[1]).item() * gap < 0  # the end term reverses the ranking
     kept = shaped(rewards, phi, gamma, True)
     assert (kept[0] - kept[1]).item() == pytest.approx(gap)
+
+
+def promotion_strictly_after_min_frames(success, frames_in_stage, curriculum):
+    w = curriculum.window
+    return len(success) >= w and frames_in_stage > curriculum.min_frames and min(success[-w:]) >= curriculum.threshold
+
+
+def promotion_written_otherwise(success, frames_in_stage, curriculum):
+    """Right: every one of the last window's rates at the threshold, the dwell served."""
+    recent = list(success)[-curriculum.window :]
+    served = frames_in_stage >= curriculum.min_frames
+    return served and len(recent) == curriculum.window and all(s >= curriculum.threshold for s in recent)
+
+
+def test_promotion_at_exactly_min_frames_is_checked():
+    assert ex.assess("steady_promotion", promotion_written_otherwise).passed
+    result = ex.assess("steady_promotion", promotion_strictly_after_min_frames)
+    assert result.status == "failed" and "exactly min_frames" in result.message

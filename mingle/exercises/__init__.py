@@ -56,10 +56,27 @@ def register(exercise: Exercise) -> Exercise:
     return exercise
 
 
+def _rounded(x: Any) -> Any:
+    """Floats to 4 significant digits, inside lists and tuples, so that float32 inputs read as
+    typed (0.3, not 0.30000001192092896)."""
+    if isinstance(x, float):
+        return float(f"{x:.4g}")
+    if isinstance(x, (list, tuple)):
+        return type(x)(_rounded(v) for v in x)
+    return x
+
+
 def _show(value: Any) -> str:
+    """A value for feedback: a small tensor as its shape and rounded entries.
+
+    >>> _show(torch.tensor([0.3, 1.0]))
+    'tensor(2,) [0.3, 1.0]'
+    """
     if isinstance(value, torch.Tensor):
-        return f"tensor{tuple(value.shape)} {value.tolist()}" if value.numel() <= 12 else f"tensor{tuple(value.shape)}"
-    return repr(value)
+        if value.numel() > 12:
+            return f"tensor{tuple(value.shape)}"
+        return f"tensor{tuple(value.shape)} {_rounded(value.tolist())}"
+    return repr(_rounded(value))
 
 
 def _same(a: Any, b: Any, atol: float) -> bool:

@@ -103,7 +103,8 @@ register(
         "critic_in_keys",
         critic_in_keys,
         (Case(("ippo",), "IPPO"), Case(("mappo",), "MAPPO")),
-        hint="keys are ('agents', 'observation') and 'state'; only the centralised critic may read the state",
+        hint="keys are ('agents', 'observation') and 'state', in that order (the critic's network reads "
+        "its inputs concatenated in the order of its in_keys); only the centralised critic may read the state",
     )
 )
 _F, _TR = False, True

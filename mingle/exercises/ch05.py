@@ -22,26 +22,29 @@ def gae(rewards: Tensor, values: Tensor, next_values: Tensor, done: Tensor, gamm
 
 
 _T = torch.tensor
+_F, _TR = False, True
 register(
     Exercise(
         "gae",
         gae,
         (
-            Case((_T([1.0, 1.0]), _T([0.0, 0.0]), _T([0.0, 0.0]), _T([0, 0]), 1.0, 1.0), "no critic, no discount"),
-            Case((_T([0.0, 0.0, 1.0]), _T([0.5, 0.5, 0.5]), _T([0.5, 0.5, 0.0]), _T([0, 0, 1]), 0.9, 0.95), "ends"),
+            # done is boolean, as the chapter says (and as TorchRL's flags are)
+            Case((_T([1.0, 1.0]), _T([0.0, 0.0]), _T([0.0, 0.0]), _T([_F, _F]), 1.0, 1.0), "no critic, no discount"),
+            Case((_T([0.0, 0.0, 1.0]), _T([0.5, 0.5, 0.5]), _T([0.5, 0.5, 0.0]), _T([_F, _F, _TR]), 0.9, 0.95), "ends"),
             Case(
                 (
                     _T([1.0, 0.0, 1.0, 0.0]),
                     _T([0.2, 0.1, 0.3, 0.0]),
                     _T([0.1, 0.3, 0.0, 0.4]),
-                    _T([0, 0, 1, 0]),
+                    _T([_F, _F, _TR, _F]),
                     0.99,
                     0.9,
                 ),
                 "a reset midway",
             ),
         ),
-        hint="work backwards from the last step; a done step must not look past itself",
+        hint="work backwards from the last step; a done step must not look past itself; done is boolean: "
+        "turn it into 0/1 with done.float() (1 - done fails on a boolean tensor)",
     )
 )
 

@@ -27,6 +27,7 @@ register(
             Case(([0.8, 0.9], 180_000, _C), "fewer iterations than the window"),
             Case(([0.1, 1.0, 1.0, 0.65], 240_000, _C), "mean 0.88 but one below the threshold"),
             Case(([0.9, 0.9, 0.9], 60_000, _C), "dwell not served"),
+            Case(([0.9, 0.9, 0.9], 120_000, _C), "exactly min_frames in the stage: the dwell is served"),
             Case(([0.0, 0.2, 0.7, 0.7, 0.7], 300_000, _C), "only the last window counts; 0.7 is enough"),
         ),
         hint="look only at success[-window:], and check frames_in_stage against min_frames first",
