@@ -26,5 +26,7 @@ parts:
   - caption: Reference
     chapters:
       - file: book/instructors
+      - file: book/kit
+      - file: book/results
       - file: book/glossary
       - file: book/references

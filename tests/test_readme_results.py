@@ -76,11 +76,16 @@ def _comparison() -> dict:
     }
 
 
-def test_the_readme_has_every_block_and_each_is_current():
-    text = tool.README.read_text()
-    assert sorted(m.group(2) for m in tool.BLOCK.finditer(text)) == sorted(tool.BLOCKS)
-    assert tool.stale(text) == [], "run `python tools/readme_results.py`"
-    assert tool.update(text) == text
+def test_the_pages_have_every_block_once_and_each_is_current():
+    texts = [page.read_text() for page in tool.PAGES]
+    assert sorted(m.group(2) for text in texts for m in tool.BLOCK.finditer(text)) == sorted(tool.BLOCKS)
+    for text in texts:
+        assert tool.stale(text) == [], "run `python tools/readme_results.py`"
+        assert tool.update(text) == text
+
+
+def test_the_readme_stays_short():
+    assert len(tool.README.read_text().splitlines()) <= 200
 
 
 def test_a_card_gives_the_wilson_interval_of_its_success():

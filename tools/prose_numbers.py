@@ -74,7 +74,7 @@ def measured_looking(token: str) -> bool:
 
 def hits(path: Path, root: Path = ROOT) -> list[Hit]:
     """Every measured-looking number in the prose of one file."""
-    text = prose(path.read_text(), readme=path.name == "README.md")
+    text = prose(path.read_text(), readme=path.name == "README.md" or path == root / "book" / "results.md")
     out = []
     for i, line in enumerate(text.splitlines(), start=1):
         for m in NUMBER.finditer(line):

@@ -1,6 +1,7 @@
-"""Regenerate README.md's measured tables from the files the benchmarks wrote.
+"""Regenerate the measured tables of README.md and of the book's results page (``book/results.md``)
+from the files the benchmarks wrote.
 
-Each block ``<!-- results: NAME -->`` ... ``<!-- /results -->`` in README.md is written from
+Each block ``<!-- results: NAME -->`` ... ``<!-- /results -->`` in those pages is written from
 ``mingle/results/<name>.json`` (read with ``mingle.benchmark_results``) or from a shipped team's
 card ``mingle/pretrained/<team>.json``: a Markdown table, then a summary line with the numbers
 the prose around it would otherwise quote, so that the prose can point at the block instead.
@@ -25,6 +26,8 @@ import mingle
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
+RESULTS_PAGE = ROOT / "book" / "results.md"  # the book's results page holds most blocks
+PAGES = (README, RESULTS_PAGE)
 CARDS = Path(mingle.__file__).resolve().parent / "pretrained"
 BLOCK = re.compile(r"(<!-- results: ([\w-]+) -->\n)(.*?)(<!-- /results -->)", re.DOTALL)
 ACTIONS = {"sampled": "sampled", "mode": "by the mode"}
@@ -760,21 +763,26 @@ def stale(text: str) -> list[str]:
     return [m.group(2) for m in BLOCK.finditer(text) if m.group(3) != render(m.group(2)) + "\n"]
 
 
-def main(argv: list[str] | None = None, path: Path = README) -> int:
+def main(argv: list[str] | None = None, path: Path | None = None) -> int:
+    """Rewrite (or ``--check``) the blocks of ``path``, by default of README.md and the book's results page."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="exit 1 when a block is stale; write nothing")
     args = parser.parse_args(argv)
-    text = path.read_text()
-    if args.check:
-        old = stale(text)
-        for name in old:
-            print(f"{path.name}: results block {name!r} is out of date: run `python tools/readme_results.py`")
-        return 1 if old else 0
-    new = update(text)
-    if new != text:
-        path.write_text(new)
-    print(f"{path.name}: {len(BLOCK.findall(new))} results blocks {'rewritten' if new != text else 'already current'}")
-    return 0
+    status = 0
+    for page in (path,) if path is not None else PAGES:
+        text = page.read_text()
+        if args.check:
+            old = stale(text)
+            for name in old:
+                print(f"{page.name}: results block {name!r} is out of date: run `python tools/readme_results.py`")
+            status = max(status, 1 if old else 0)
+            continue
+        new = update(text)
+        if new != text:
+            page.write_text(new)
+        count = len(BLOCK.findall(new))
+        print(f"{page.name}: {count} results blocks {'rewritten' if new != text else 'already current'}")
+    return status
 
 
 if __name__ == "__main__":
