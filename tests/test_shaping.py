@@ -103,10 +103,9 @@ def test_bad_shaping_options_are_named(options, message):
         make_world(layout="open", n_agents=1, **options)
 
 
-def test_a_term_of_the_wrong_shape_is_reported():
-    env, _ = make_world(layout="open", n_agents=2, reward_terms={"bad": lambda v: v.dist[:, 0]})
-    with pytest.raises(ValueError, match="must return shape"):
-        drive(env, 0.0, 0.0, 1)
+def test_a_term_of_the_wrong_shape_is_reported_before_any_step():
+    with pytest.raises(ValueError, match="bad"):
+        make_world(layout="open", n_agents=2, reward_terms={"bad": lambda v: v.dist[:, 0]})
 
 
 def test_goal_spacing_spreads_goals_and_limits_the_team():
