@@ -543,6 +543,27 @@ def render_reproduce(data: dict) -> str:
     return text + f" (`{data['command']}`, commit `{data['commit'][:7]}`)."
 
 
+def render_gpu_throughput(data: dict | None) -> str:
+    """Collection and update frames/s per device and batch size, or that no GPU has been measured."""
+    if data is None or data.get("gpu") is None:
+        return (
+            "Not measured on a GPU yet: no GPU was available where the kit's figures were made. "
+            "`python benchmarks/gpu_throughput.py` measures the CPU and, where torch finds one, the GPU "
+            "side by side (collection and update frames/s of the default `doors` configuration at 200, "
+            "1,000 and 4,000 environments); until then the chapters train on the CPU."
+        )
+    rows = [
+        [r["device"], f"{r['num_envs']:,}", f"{r['collect_fps']:,.0f}", f"{r['train_fps']:,.0f}"] for r in data["rows"]
+    ]
+    lines = table(
+        ["device", "environments", "collection, frames/s", "update, frames/s"], ["---", "---:", "---:", "---:"], rows
+    )
+    return "\n".join(lines) + (
+        f"\n\nGPU: {data['gpu']}; CPU side {data['settings']['threads']} threads, {data['machine'].split(',')[0]} "
+        f"(`{data['command']}`, commit `{data['commit'][:7]}`)."
+    )
+
+
 def render_golden_drift(data: dict) -> str:
     """This machine's shipped teams against their golden records: the largest gap of each field."""
     rows = [
@@ -732,6 +753,7 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "reproduce_mappo_vs_ippo": (lambda: mingle.benchmark_results("reproduce_mappo_vs_ippo"), render_reproduce),
     "reproduce_shaping_corridor": (lambda: mingle.benchmark_results("reproduce_shaping_corridor"), render_reproduce),
     "golden_drift": (lambda: mingle.benchmark_results("golden_drift"), render_golden_drift),
+    "gpu_throughput": (lambda: optional_results("gpu_throughput"), render_gpu_throughput),
     "reproduce_shaping_corridor_amd_epyc": (
         lambda: mingle.benchmark_results("reproduce_shaping_corridor_amd_epyc"),
         render_reproduce,

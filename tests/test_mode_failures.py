@@ -1,0 +1,51 @@
+"""benchmarks/mode_failures.py sorts failed episodes into the kinds its docstring defines, on
+scripted rollouts whose kind is known."""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import torch
+from tensordict import TensorDict
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+sys.path.insert(0, str(BENCHMARKS))  # mode_failures imports compare as the scripts do
+_spec = importlib.util.spec_from_file_location("mode_failures", BENCHMARKS / "mode_failures.py")
+mf = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(mf)
+
+LAYOUT = {"neighbour_offset": slice(0, 2), "neighbour_seen": slice(2, 3)}
+B, T, N = 5, 40, 2
+
+
+def rollout(left_out: torch.Tensor, offset: torch.Tensor, seen: torch.Tensor, idle: torch.Tensor):
+    """Episodes [B] whose robots end off their goal where ``left_out`` [B, N], with a constant
+    neighbour offset [B, N, 2] (m, own frame), seen flag [B, N] and idle flag [B, N]."""
+    obs = torch.zeros(B, T, N, 3)
+    obs[..., 0:2] = offset[:, None]
+    obs[..., 2] = seen[:, None].float()
+    on_goal = (~left_out)[:, None, :, None].expand(B, T, N, 1)
+    success = (~left_out.any(-1))[:, None, None, None].expand(B, T, N, 1)
+    info = {"on_goal": on_goal, "success": success, "idle": idle[:, None, :, None].expand(B, T, N, 1)}
+    return TensorDict({"next": {"agents": {"observation": obs, "info": info}}}, batch_size=[B, T])
+
+
+def test_each_kind_is_recognised():
+    left = torch.tensor([[False, False], [True, False], [True, True], [True, False], [True, True]])
+    ahead, behind, far = [0.3, 0.0], [-0.3, 0.0], [2.0, 0.0]
+    offset = torch.tensor([[far, far], [ahead, ahead], [ahead, ahead], [far, far], [ahead, behind]])
+    seen = torch.tensor([[False, False], [True, True], [True, True], [False, False], [True, True]])
+    idle = torch.tensor([[False, False], [False, False], [False, False], [True, False], [False, False]])
+    out = mf.classify(rollout(left, offset, seen, idle), LAYOUT, dt=0.1)
+    kinds = [mf.KINDS[k] if k >= 0 else "success" for k in out["kind"].tolist()]
+    assert kinds == ["success", "held_by_parked", "face_to_face", "lone_idler", "pair_standoff"]
+    assert out["failed"].tolist() == [False, True, True, True, True]
+
+
+def test_a_neighbour_beyond_near_m_is_no_standoff():
+    left = torch.tensor([[True, False]] * B)
+    offset = torch.tensor([[[mf.NEAR_M + 0.05, 0.0], [0.0, 0.0]]] * B)
+    out = mf.classify(
+        rollout(left, offset, torch.ones(B, N, dtype=torch.bool), torch.zeros(B, N, dtype=torch.bool)), LAYOUT, 0.1
+    )
+    assert set(out["kind"].tolist()) == {mf.KINDS.index("other")}
