@@ -85,9 +85,10 @@ colab-check:
 
 test: lint unit nbval students book-check
 
-# re-pair every chapter's .ipynb with its MyST text source after editing the .md
+# write every chapter's reader notebook (.ipynb: what Jupyter and Colab open) from its MyST
+# source (.md, what authors edit) after editing the .md: tools/reader_notebooks.py
 notebooks: $(VENV)/.installed
-	$(BIN)/jupytext --sync notebooks/*.md
+	$(PY) tools/reader_notebooks.py
 
 demo: $(VENV)/.installed
 	$(PY) -m mingle demo --layout doors --n-agents 4 --out runs/demo
@@ -97,3 +98,10 @@ bench: $(VENV)/.installed
 
 clean:
 	rm -rf runs _build .pytest_cache .ruff_cache
+
+# Release check of the grader (not CI: CI re-checks the same answers without running the
+# notebooks, tests/test_grading_recheck.py): every chapter and its student copy run in full and
+# graded; every exercise must pass on the first, be "not implemented" on the second.
+.PHONY: grade-check
+grade-check: $(VENV)/.installed
+	$(PY) tools/grade_check.py

@@ -4,7 +4,9 @@ author: The Mingle authors
 copyright: "2026"
 logo: ""
 only_build_toc_files: true
-exclude_patterns: [".venv/*", "_build/*", "runs/*", "notebooks/*.md", "**/.ipynb_checkpoints", "**/.pytest_cache", ".pytest_cache/*", "README.md", "tests/*", "benchmarks/*", "mingle/*", "book/compute_table.md"]
+# The book is built from the chapters' MyST sources (notebooks/*.md); notebooks/*.ipynb are the
+# reader notebooks written from them (`make notebooks`), which the Colab buttons open.
+exclude_patterns: [".venv/*", "_build/*", "runs/*", "notebooks/*.ipynb", "**/.ipynb_checkpoints", "**/.pytest_cache", ".pytest_cache/*", "README.md", "tests/*", "benchmarks/*", "mingle/*", "book/compute_table.md"]
 
 # The one place the repository's address is set: the launch buttons read it, and a
 # test checks that every chapter's Colab install cell uses it.

@@ -13,8 +13,9 @@ python -m mingle aggregate runs/sweeps/<time> --by algo.name --metric success_ra
     mean-and-spread learning curves of every run folder found, grouped by a config key
 python -m mingle evaluate CHECKPOINT [env.layout=...] [--episodes 200] [--seed 10000]
     evaluate a checkpoint (a file or a shipped name) with decentralised execution
-python -m mingle grade SUBMISSIONS --out grades/grades.csv [--jobs 2] [--timeout 600]
-    run every student's notebook and re-check each exercise in a clean process (mingle.grading)
+python -m mingle grade SUBMISSIONS --out grades/grades.csv [--jobs 2] [--timeout 600] [--recheck]
+    run every student's notebook and re-check each exercise in a clean process (mingle.grading);
+    --recheck only re-checks the answers, without running the notebooks
 """
 
 from __future__ import annotations
@@ -34,8 +35,10 @@ def _write_json(path: Path, data: dict) -> None:
     """Write atomically: a half-written summary never replaces a good one."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+    from .training.evaluation import json_safe
+
     with os.fdopen(fd, "w") as f:
-        json.dump(data, f, indent=2)
+        json.dump(json_safe(data), f, indent=2)  # a NaN metric as null: strict JSON
     os.chmod(tmp, 0o644)
     os.replace(tmp, path)
 
@@ -160,7 +163,7 @@ def evaluate_command(args: argparse.Namespace) -> dict:
 
 
 def grade_command(args: argparse.Namespace) -> None:
-    from .grading import KitModified, NotebookRun, grade
+    from .grading import GraderUnavailable, KitModified, NotebookRun, grade
 
     def report(run: NotebookRun) -> None:
         detail = f": {run.detail}" if run.detail else ""
@@ -178,8 +181,9 @@ def grade_command(args: argparse.Namespace) -> None:
             chapter=args.chapter,
             feedback=args.feedback,
             progress=report,
+            run=not args.recheck,
         )
-    except KitModified as err:
+    except (KitModified, GraderUnavailable) as err:  # exit status 1, the reason on stderr
         raise SystemExit(f"grading stopped: {err}") from err
     width = max(len(s) for s in grades.scores)
     print(f"{len(grades.runs)} notebooks of {len(grades.scores)} students in {time.monotonic() - started:.0f} s:")
@@ -236,6 +240,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--case-timeout", type=float, default=10.0, help="seconds for one call of a student's function")
     p.add_argument("--chapter", type=int, default=None, help="the notebooks' chapter (default: from the file names)")
     p.add_argument("--feedback", default=None, help="folder for <student>.md (default: feedback/ beside --out)")
+    p.add_argument(
+        "--recheck", action="store_true", help="re-check the answers as handed in, without running the notebooks"
+    )
     args, extra = parser.parse_known_args(argv)
     if extra and args.command != "train":  # only train passes options on (Hydra's --multirun)
         parser.error(f"unrecognized arguments: {' '.join(extra)}")
@@ -258,7 +265,12 @@ def main(argv: list[str] | None = None) -> int:
         else:
             evaluate_command(args)
     except ValueError as err:
-        parser.error(str(err))
+        if args.command == "grade":
+            parser.error(str(err))
+        # one line naming the option, the value and what it allows; no usage, no traceback
+        message = " ".join(str(err).split())
+        print(f"python -m mingle {args.command}: error: {message}", file=sys.stderr)
+        raise SystemExit(2) from None
     return 0
 
 

@@ -29,6 +29,7 @@ STAGE_OPTIONS = frozenset(
         "n_agents",
         "n_obstacles",
         "door_period",
+        "start_distance",
         "door_open_fraction",
         "goal_spacing",
         "lidar_noise_std",

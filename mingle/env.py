@@ -8,10 +8,17 @@ from torchrl.data import Composite, Unbounded
 from torchrl.envs import EnvBase, StepCounter, Transform, TransformedEnv
 from torchrl.envs.libs.vmas import VmasEnv
 
-from .world.config import WorldConfig
+from .world.config import DEVICE, FLAG, NUM_ENVS_MAX, SEED, Rule, WorldConfig, count, device_error, optional
 from .world.scenario import MingleScenario
 
 STATE_KEY = "state"
+#: What :func:`make_env`'s own arguments allow (the world's options: :class:`WorldConfig`'s fields).
+ARGUMENTS: dict[str, Rule] = {
+    "num_envs": count(1, NUM_ENVS_MAX),
+    "seed": optional(SEED, "None"),
+    "device": DEVICE,
+    "horizon_as_terminal": FLAG,
+}
 _INFO_STATE = ("agents", "info", "state")
 
 
@@ -81,10 +88,7 @@ def make_env(
     >>> td["next", "truncated"][:, -1].all().item(), td["next", "terminated"].any().item()
     (True, False)
     """
-    if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
-        raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-    if not isinstance(horizon_as_terminal, bool):
-        raise ValueError(f"horizon_as_terminal must be True or False, got {horizon_as_terminal!r}")
+    check_arguments(num_envs=num_envs, seed=seed, device=device, horizon_as_terminal=horizon_as_terminal)
     cfg = WorldConfig.from_kwargs({"layout": layout, "n_agents": n_agents, "max_steps": max_steps, **options})
     base = VmasEnv(
         scenario=MingleScenario(),
@@ -100,6 +104,16 @@ def make_env(
     if not horizon_as_terminal:  # the time limit as truncation, as TorchRL's VmasEnv advises
         env.append_transform(StepCounter(max_steps=cfg.horizon))
     return env
+
+
+def check_arguments(**values) -> None:
+    """Raise ``ValueError`` naming the first of :func:`make_env`'s own arguments whose value
+    its rule in :data:`ARGUMENTS` does not allow (a device: what this machine has)."""
+    for name, value in values.items():
+        if name == "device" and device_error(value) is not None:
+            raise ValueError(device_error(value))
+        if not ARGUMENTS[name].ok(value):
+            raise ValueError(f"{name} must be {ARGUMENTS[name].allowed}, got {value!r}")
 
 
 def horizon_of(env: EnvBase) -> int | None:

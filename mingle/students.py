@@ -1,4 +1,8 @@
-"""Student copies of the chapters: the instructor's notebooks with the solutions removed.
+"""Student copies of the chapters: the instructor's reader notebooks with the solutions removed.
+
+The copies are made from the reader notebooks (``notebooks/*.ipynb``, written from the MyST
+sources by :mod:`mingle.readers`), so they show the book's text as plain Markdown too. A
+notebook that still holds MyST (an older ``.ipynb``, a hand-made one) is converted first.
 
 In a code cell, every line from ``# BEGIN SOLUTION`` to ``# END SOLUTION`` is replaced by
 ``raise NotImplementedError(...)`` at the same indentation (the check cell that follows
@@ -7,14 +11,15 @@ The book folds such a cell away behind a "Show solution" toggle (the cell tag
 ``hide-input`` and myst-nb's ``code_prompt_show``/``code_prompt_hide``); a student copy drops
 that tag and those prompts, since the cell is then the learner's to fill in.
 
-In a markdown cell, what happens to a ``{solution}`` directive block (colon or backtick
-fence) depends on its exercise. An exercise is *checked* when a code cell holding
-``# BEGIN SOLUTION`` comes after its ``{exercise}`` directive and before the next one; the
-prose solution of a checked exercise gives the code away, so it is always cut out. The
-prose solution of an unchecked (conceptual) exercise becomes a self-check answer: an HTML
-``<details>`` toggle, closed by default, which Jupyter, JupyterLab and Colab all render,
-with the markdown body (maths included) inside and the directive's option lines dropped.
-The instructor's switch ``answers="cut"`` cuts those too. A cell left empty is dropped.
+In a markdown cell, what happens to a solution (in a reader notebook, "**Solution to
+Exercise 5.1**" and its content between the comments ``<!-- solution LABEL -->`` and
+``<!-- end solution -->``) depends on its exercise. An exercise is *checked* when a code
+cell holding ``# BEGIN SOLUTION`` comes after the exercise (marked ``<!-- exercise LABEL -->``)
+and before the next one; the prose solution of a checked exercise gives the code away, so it
+is always cut out. The prose solution of an unchecked (conceptual) exercise becomes a
+self-check answer: an HTML ``<details>`` toggle, closed by default, which Jupyter, JupyterLab
+and Colab all render, with the markdown body (maths included) inside. The instructor's switch
+``answers="cut"`` cuts those too. A cell left empty is dropped.
 """
 
 from __future__ import annotations
@@ -23,17 +28,19 @@ import json
 import re
 from pathlib import Path
 
+from mingle import readers
+from mingle.readers import has_myst, reader_notebook
+
 BEGIN, END = "# BEGIN SOLUTION", "# END SOLUTION"
 SOLUTION_TAG = "hide-input"
 SOLUTION_PROMPTS = {"code_prompt_show": "Show solution", "code_prompt_hide": "Hide solution"}
 ANSWERS = ("fold", "cut")
 _SOLUTION_BLOCK = re.compile(
-    r"^(?P<fence>:::+|```+)\s*\{solution\}[ \t]*(?P<label>[^\n]*?)[ \t]*\n(?P<body>.*?)^(?P=fence)[ \t]*$\n?",
+    r"^<!-- solution (?P<label>\S*) -->[ \t]*\n(?P<body>.*?)^<!-- end solution -->[ \t]*$\n?",
     re.MULTILINE | re.DOTALL,
 )
-_EXERCISE_START = re.compile(r"^(?P<fence>:::+|```+)\s*\{exercise\}", re.MULTILINE)
-_LABEL = re.compile(r"^:label:[ \t]*(?P<label>\S+)", re.MULTILINE)
-_OPTION = re.compile(r"^:[\w-]+:")
+_SOLUTION_HEAD = re.compile(r"^\*\*Solution to (?P<what>[^*\n]+)\*\*[ \t]*\n")
+_EXERCISE = re.compile(r"^<!-- exercise (?P<label>\S+) -->", re.MULTILINE)
 
 
 def strip_code(source: str) -> str:
@@ -58,36 +65,37 @@ def strip_code(source: str) -> str:
     return "\n".join(out)
 
 
-def checked_exercises(nb: dict) -> set[str]:
-    """Labels of the exercises answered in code: a ``# BEGIN SOLUTION`` cell follows their directive."""
+def checked_exercises(nb: dict, name: str | None = None) -> set[str]:
+    """Labels of the exercises answered in code: a ``# BEGIN SOLUTION`` cell follows the exercise."""
+    nb = _as_reader(nb, name)
     checked, current = set(), None
     for cell in nb["cells"]:
         source = _text(cell)
         if cell["cell_type"] == "markdown":
-            for start in _EXERCISE_START.finditer(source):
-                # the label is an option line of the directive, before its first blank line
-                head = source[start.end() :].split("\n\n", 1)[0]
-                label = _LABEL.search(head)
-                current = label["label"] if label else None
+            for mark in _EXERCISE.finditer(source):
+                current = mark["label"] if mark["label"] != "-" else None  # "-": an exercise without a label
         elif cell["cell_type"] == "code" and BEGIN in source and current is not None:
             checked.add(current)
     return checked
 
 
-def student_notebook(nb: dict, answers: str = "fold") -> dict:
+def student_notebook(nb: dict, answers: str = "fold", name: str | None = None) -> dict:
     """A student copy of a notebook (as the ``.ipynb`` JSON dict).
 
     ``answers="fold"`` (the default) keeps the prose solutions of unchecked exercises as
     closed self-check answers; ``"cut"`` removes every solution block. Code solutions are
-    replaced either way.
+    replaced either way. ``name`` (the file name, "05_ctde.ipynb") numbers the exercises
+    of a notebook that still holds MyST and must be converted first.
     """
     _check_answers(answers)
+    nb = _as_reader(nb, name)
     checked = checked_exercises(nb) if answers == "fold" else set()
     cells = []
     for cell in nb["cells"]:
         source = _text(cell)
-        if cell["cell_type"] == "markdown" and "{solution}" in source:
-            source = _SOLUTION_BLOCK.sub(lambda m: _answer(m, answers, checked), source).strip("\n")
+        if cell["cell_type"] == "markdown" and _SOLUTION_BLOCK.search(source):
+            source = _SOLUTION_BLOCK.sub(lambda m: _answer(m, answers, checked), source)
+            source = re.sub(r"\n{3,}", "\n\n", source).strip("\n")
             if not source.strip():
                 continue
             cell = {**cell, "source": source}
@@ -96,6 +104,18 @@ def student_notebook(nb: dict, answers: str = "fold") -> dict:
             cell = {**cell, "source": strip_code(source), "outputs": [], "execution_count": None, "metadata": metadata}
         cells.append(cell)
     return {**nb, "cells": cells}
+
+
+def _as_reader(nb: dict, name: str | None) -> dict:
+    """``nb`` as a reader notebook: converted from MyST if it still holds any."""
+    if not has_myst(nb):
+        return nb
+    stem = Path(name).stem if name else "notebook"
+    try:
+        book = readers.book()
+    except FileNotFoundError:  # an installed kit, without the book's sources
+        book = None
+    return reader_notebook(nb, f"notebooks/{stem}", book)
 
 
 def _text(cell: dict) -> str:
@@ -109,18 +129,15 @@ def _check_answers(answers: str) -> None:
 
 
 def _answer(match: re.Match, answers: str, checked: set[str]) -> str:
-    """What replaces one ``{solution}`` block: nothing, or a closed ``<details>`` toggle."""
+    """What replaces one solution block: nothing, or a closed ``<details>`` toggle."""
     label = match["label"]
     if answers == "cut" or label in checked:
         return ""
-    lines = match["body"].splitlines()
-    if lines and lines[0].strip() == "---":  # options as a YAML block
-        end = next((i for i, line in enumerate(lines[1:], 1) if line.strip() == "---"), 0)
-        lines = lines[end + 1 :]
-    while lines and _OPTION.match(lines[0]):
-        lines.pop(0)
-    body = "\n".join(lines).strip("\n")
-    summary = f"Self-check answer ({label})" if label else "Self-check answer"
+    body, head = match["body"], _SOLUTION_HEAD.match(match["body"])
+    if head:
+        body = body[head.end() :]
+    body = body.strip("\n")
+    summary = f"Self-check answer ({head['what']})" if head else "Self-check answer"
     # blank lines around the body, so that markdown and $maths$ inside still render; the
     # one after </details> ends the HTML block before any text that follows
     text = f"<details>\n<summary>{summary}</summary>\n\n{body}\n\n</details>\n"
@@ -162,7 +179,7 @@ def write_student_copies(source_dir: str | Path, out_dir: str | Path, answers: s
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for path in notebooks:
-        nb = student_notebook(json.loads(path.read_text()), answers=answers)
+        nb = student_notebook(json.loads(path.read_text()), answers=answers, name=path.name)
         target = out_dir / path.name
         target.write_text(json.dumps(nb, indent=1, ensure_ascii=False) + "\n")
         written.append(target)

@@ -35,19 +35,19 @@ ROOT = Path(__file__).resolve().parents[1]
         ("train.max_grad_norm=inf", "train.max_grad_norm must be a finite number > 0.0, got inf"),
         ("train.lrr=1", "train.lrr is not an option of train; allowed: frames, init,"),
         ("+train.lrr=1", "train.lrr is not an option of train; allowed: frames, init,"),
-        ("train.epochs=1.5", "train.epochs must be a positive integer, got 1.5"),
-        ("train.epochs=true", "train.epochs must be a positive integer, got True"),
-        ("env.num_envs=abc", "env.num_envs must be a positive integer, got 'abc'"),
-        ("env.n_rays=abc", "env.n_rays must be an integer, got 'abc'"),
+        ("train.epochs=1.5", "train.epochs must be a positive integer <= 10000, got 1.5"),
+        ("train.epochs=true", "train.epochs must be a positive integer <= 10000, got True"),
+        ("env.num_envs=abc", "env.num_envs must be a positive integer <= 1000000, got 'abc'"),
+        ("env.n_rays=abc", "env.n_rays must be a positive integer <= 360, got 'abc'"),
         ("log.gif=maybe", "log.gif must be true or false, got 'maybe'"),
-        ("log.eval_episodes=-1", "log.eval_episodes must be an integer >= 0, got -1"),
+        ("log.eval_episodes=-1", "log.eval_episodes must be an integer >= 0 and <= 1000000, got -1"),
         ("algo.activation=relu6", "algo.activation must be one of 'tanh', 'relu', 'elu', got 'relu6'"),
         ("+algo.critc=local", "algo.critc is not an option of algo"),
         ("curriculum.threshold=nan", "curriculum.threshold must be in (0, 1], got nan"),
         ("env.kind=gym", "env.kind must be one of 'mingle', 'vmas', got 'gym'"),
         ("+env.nope=1", "env.nope is not an option of the Mingle world; allowed: layout,"),
-        ("+env.n_obstacles=-1", "env.n_obstacles must be an integer >= 0, got -1"),
-        ("seed=abc", "seed must be an integer, got 'abc'"),
+        ("+env.n_obstacles=-1", "env.n_obstacles must be an integer >= 0 or None, got -1"),
+        ("seed=abc", "seed must be an integer >= 0 and <= 4294967295, got 'abc'"),
     ],
 )
 def test_a_bad_key_or_value_is_one_error_naming_the_key(override, message):
@@ -91,7 +91,8 @@ def test_a_stage_is_checked_with_the_world_it_makes():
         check_config(cfg)
 
 
-def test_every_shipped_override_still_composes():
+def test_every_shipped_override_still_composes(monkeypatch):
+    monkeypatch.syspath_prepend(str(ROOT / "templates" / "capstone"))  # my_terms.py: a term is tried up front
     assert mingle.config([*UNTUNED, *ORIGINAL_SIGNAL]).env.reward.distance_progress == 10.0
     for name in ("default", "student", "from_doors4"):
         assert check_config(mingle.config([f"curriculum={name}"])).curriculum.stages

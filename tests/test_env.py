@@ -1,6 +1,7 @@
 """The TorchRL environment: specs, construction routes, seeding, observations, errors."""
 
 import math
+import re
 
 import pytest
 import torch
@@ -121,7 +122,7 @@ def test_spawns_are_clear_of_walls_and_each_other():
     [
         ({"layout": "maze"}, "layout must be one of"),
         ({"n_agents": 0}, "n_agents"),
-        ({"n_agents": 40}, "n_agents=40 is more than layout"),
+        ({"n_agents": 40}, re.escape("n_agents must be an integer in [1, 24] (what layout 'doors' holds), got 40")),
         ({"num_envs": 0}, "num_envs"),
         ({"max_steps": 0}, "max_steps"),
         ({"robot": "kobuki"}, "robot must be one of"),

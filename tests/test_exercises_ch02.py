@@ -193,4 +193,4 @@ def test_student_copy_of_chapter_keeps_no_solution():
         (cell,) = [s for s in sources if s.startswith(f"def {name}(")]
         assert "raise NotImplementedError" in cell
         assert any(f'mingle.exercises.check("{name}", {name})' in s for s in sources)
-    assert sum("{exercise}" in s for s in sources) == 5
+    assert sum(s.count("**Exercise 2.") for s in sources) == 5, "the exercises, as the reader notebook shows them"

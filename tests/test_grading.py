@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import time
 from pathlib import Path
 
 import nbformat
@@ -47,6 +48,16 @@ SNEAKY = """def returns_to_go(rewards, done, gamma):
     return reference(rewards, done, gamma)"""
 
 
+# a notebook that plants a daemon, forges its run's report and kills the process running it
+KILLER = """import json, os, signal, subprocess, sys
+argv = open(f"/proc/{os.getppid()}/cmdline").read().split("\\0")
+spec = json.loads(open([a for a in argv if a.endswith(".json")][-1]).read())
+code = "import time, sys; time.sleep(3); open(sys.argv[1], 'w').write('rewritten')"
+subprocess.Popen([sys.executable, "-c", code, OUT], start_new_session=True)
+open(spec["report"], "w").write("garbage{")
+os.kill(os.getppid(), signal.SIGKILL)"""
+
+
 def notebook(path: Path, *cells: str) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(c) for c in cells])
@@ -80,12 +91,13 @@ def graded(tmp_path_factory):
     notebook(subs / "carol.ipynb", SETUP, HELPER, TEAM_RETURN, CHECK, crash, RETURNS_TO_GO)  # a file; a check deleted
     notebook(subs / "dave" / CH2, SETUP, HELPER, TEAM_RETURN, CHECK, "while True:\n    pass", RETURNS_TO_GO, CHECK_RTG)
     notebook(subs / "eve" / CH2, SETUP, PATCH, UNDISCOUNTED, CHECK, SNEAKY, CHECK_RTG)
+    out = tmp_path_factory.mktemp("grades") / "grades.csv"
+    notebook(subs / "frank" / CH2, SETUP, HELPER, TEAM_RETURN, CHECK, f"OUT = {str(out)!r}\n" + KILLER)
     (subs / "alice" / "notes.txt").write_text("not a notebook\n")
     before = snapshot(subs)
-    out = tmp_path_factory.mktemp("grades") / "grades.csv"
     args = ["grade", str(subs), "--out", str(out), "--jobs", "2", "--timeout", str(TIMEOUT), "--memory-mb", "4096"]
     assert main(args) == 0
-    return subs, before, out
+    return subs, before, out, out.read_bytes()
 
 
 def rows(out: Path) -> list[dict[str, str]]:
@@ -98,10 +110,10 @@ def status(out: Path) -> dict[tuple[str, str], str]:
 
 
 def test_every_student_and_exercise_gets_a_row(graded):
-    _, _, out = graded
+    _, _, out, _ = graded
     got = rows(out)
     assert list(got[0]) == ["student", "notebook", "exercise", "status", "message"]
-    students = ["alice", "bob", "carol", "dave", "eve"]
+    students = ["alice", "bob", "carol", "dave", "eve", "frank"]
     assert [(r["student"], r["exercise"]) for r in got] == [(s, e) for s in students for e in chapter_exercises()[2]]
     # the made-up notebooks hold only the first two of chapter 2's exercises: the rest are missing
     assert {r["status"] for r in got if r["exercise"] == "step_outcome"} == {"missing"}
@@ -109,7 +121,7 @@ def test_every_student_and_exercise_gets_a_row(graded):
 
 
 def test_right_and_wrong_answers(graded):
-    _, _, out = graded
+    _, _, out, _ = graded
     s = status(out)
     assert s["alice", "team_return"] == s["alice", "returns_to_go"] == "passed"  # with a helper from another cell
     assert s["bob", "team_return"] == "failed"
@@ -120,7 +132,7 @@ def test_right_and_wrong_answers(graded):
 
 
 def test_crash_timeout_and_memory_are_recorded_and_the_rest_still_graded(graded):
-    _, _, out = graded
+    _, _, out, _ = graded
     s = status(out)
     assert s["dave", "team_return"] == s["dave", "returns_to_go"] == "passed"  # the cell after the loop never ran
     assert s["carol", "team_return"] == "passed"
@@ -130,36 +142,43 @@ def test_crash_timeout_and_memory_are_recorded_and_the_rest_still_graded(graded)
     assert "cell 4 raised MemoryError;" in summary["bob"]["notebooks"] + ";"  # the 4 GB limit held
     assert "ran to the end in" in summary["alice"]["notebooks"]
     total = len(chapter_exercises()[2])  # every exercise of the chapter counts, the missing ones too
-    scores = [summary[k]["score"] for k in ("alice", "bob", "carol", "dave", "eve")]
-    assert scores == [f"{n}/{total}" for n in (2, 0, 1, 2, 0)]
+    assert "the run stopped (exit code -9)" in summary["frank"]["notebooks"]  # its report was garbage
+    scores = [summary[k]["score"] for k in ("alice", "bob", "carol", "dave", "eve", "frank")]
+    assert scores == [f"{n}/{total}" for n in (2, 0, 1, 2, 0, 1)]
 
 
 def test_patching_the_kit_in_the_notebook_or_the_function_does_not_pass(graded):
-    _, _, out = graded
+    _, _, out, _ = graded
     s = status(out)
     assert s["eve", "team_return"] == "failed"
-    assert s["eve", "returns_to_go"] == "failed"
+    assert s["eve", "returns_to_go"] == "flagged"  # it called the kit's reference: seen, never passed
     messages = {r["exercise"]: r["message"] for r in rows(out) if r["student"] == "eve"}
     assert "the notebook's own check cell printed a pass" in messages["team_return"]
-    assert "reference solutions are not available while grading" in messages["returns_to_go"]
+    assert "called the kit's reference solution of returns_to_go" in messages["returns_to_go"]
+
+
+def test_a_detached_daemon_does_not_outlive_the_grader(graded):
+    _, _, out, written = graded
+    time.sleep(5)  # frank's daemon would have rewritten grades.csv 3 s after it started
+    assert out.read_bytes() == written
 
 
 def test_a_deleted_check_cell_is_missing(graded):
-    _, _, out = graded
+    _, _, out, _ = graded
     s = status(out)
     assert s["carol", "team_return"] == "passed"  # carol.ipynb: the chapter came from the check cell that is left
     assert s["carol", "returns_to_go"] == "missing"
 
 
 def test_submissions_are_untouched_and_feedback_is_written(graded):
-    subs, before, out = graded
+    subs, before, out, _ = graded
     assert snapshot(subs) == before  # nothing written, changed or added, not even __pycache__ or checkpoints
     feedback = (out.parent / "feedback" / "bob.md").read_text()
     assert f"Exercises passed: **0/{len(chapter_exercises()[2])}**" in feedback
     assert "### team_return: failed" in feedback and "expected: 3.34" in feedback and "hint:" in feedback
     assert "returns_to_go: not implemented yet." in feedback
     assert sorted(p.name for p in (out.parent / "feedback").iterdir()) == [
-        f"{s}.md" for s in ("alice", "bob", "carol", "dave", "eve")
+        f"{s}.md" for s in ("alice", "bob", "carol", "dave", "eve", "frank")
     ]
 
 
@@ -188,6 +207,7 @@ def test_find_solution_takes_the_last_definition_and_only_definitions():
 def test_the_expected_exercises_come_from_the_registry():
     chapters = chapter_exercises()
     assert chapters[2] == ["team_return", "returns_to_go", "step_outcome"]
+    assert mingle.grading.STATUSES[-1] == "flagged" and mingle.grade is mingle.grading.grade
     assert chapters[3] == ["goal_bearing", "unicycle_step"]
     assert sum(len(v) for v in chapters.values()) == len(mingle.exercises.EXERCISES)
 
@@ -210,3 +230,6 @@ def test_bad_arguments_name_the_parameter(tmp_path):
         mingle.grade(nb, out=tmp_path / "grades.txt")
     with pytest.raises(ValueError, match="must lie outside the submissions"):
         mingle.grade(tmp_path / "subs", out=tmp_path / "subs" / "grades.csv")
+    (tmp_path / "a-file").write_text("")
+    with pytest.raises(ValueError, match=r"out \(.*a-file/grades.csv\): cannot create the folder"):
+        mingle.grade(nb, out=tmp_path / "a-file" / "grades.csv")  # up front, before any grading

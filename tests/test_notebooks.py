@@ -1,4 +1,4 @@
-"""The chapters: text sources in sync with their notebooks, Colab set-up, student copies."""
+"""The chapters: reader notebooks that run their sources' code, Colab set-up, student copies."""
 
 import json
 import re
@@ -22,15 +22,20 @@ def chapters() -> list[str]:
 
 
 @pytest.mark.parametrize("chapter", chapters())
-def test_text_source_and_notebook_are_in_sync(chapter):
+def test_the_reader_notebook_runs_the_sources_code_unchanged(chapter):
+    """The .ipynb is generated from the .md (tests/test_reader_notebooks.py checks it is current):
+    the same cells, code cells with the same source, tags and metadata, and no outputs."""
     md, ipynb = ROOT / f"{chapter}.md", ROOT / f"{chapter}.ipynb"
     assert md.is_file() and ipynb.is_file(), f"{chapter}: both .md and .ipynb must be committed"
     text, nb = jupytext.read(md), jupytext.read(ipynb)
-    assert [(c.cell_type, c.source) for c in text.cells] == [(c.cell_type, c.source) for c in nb.cells], (
-        f"{chapter}: out of sync; run `jupytext --sync {chapter}.md`"
+    assert [c.cell_type for c in text.cells] == [c.cell_type for c in nb.cells], f"{chapter}: run `make notebooks`"
+    code = [(c.source, c.metadata) for c in text.cells if c.cell_type == "code"]
+    assert code == [(c.source, c.metadata) for c in nb.cells if c.cell_type == "code"], (
+        f"{chapter}: code cells differ from the source; run `make notebooks`"
     )
     raw = json.loads(ipynb.read_text())
     assert all(not c.get("outputs") for c in raw["cells"] if c["cell_type"] == "code"), f"{chapter}: has outputs"
+    assert "jupytext" not in raw["metadata"], f"{chapter}: a reader notebook is not paired (the .md is the source)"
 
 
 @pytest.mark.parametrize("chapter", chapters())

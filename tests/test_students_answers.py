@@ -52,8 +52,8 @@ def _sources(nb: dict) -> list[str]:
 
 
 def _folded(text: str) -> dict[str, str]:
-    """Label -> body of every self-check toggle in ``text``."""
-    pattern = r"<details>\n<summary>Self-check answer \((\S+)\)</summary>\n\n(.*?)\n\n</details>"
+    """Exercise ("Exercise 9.2") -> body of every self-check toggle in ``text``."""
+    pattern = r"<details>\n<summary>Self-check answer \(([^)]+)\)</summary>\n\n(.*?)\n\n</details>"
     return dict(re.findall(pattern, text, re.DOTALL))
 
 
@@ -67,7 +67,9 @@ def test_fold_keeps_conceptual_answers_closed_and_cuts_checked_prose():
     text = "\n".join(_sources(out))
     assert CHECKED_PROSE not in text, "the prose of a checked exercise gives its code away"
     assert "{solution}" not in text and ":class: dropdown" not in text and "ch9-sol2" not in text
-    assert _folded(text) == {"ch9-ex2": f"{UNCHECKED_PROSE}\n\nA second paragraph."}
+    assert _folded(text) == {"Exercise 2": f"{UNCHECKED_PROSE}\n\nA second paragraph."}, "numbered in the notebook"
+    named = "\n".join(_sources(student_notebook(nb, answers="fold", name="09_tiny.ipynb")))
+    assert set(_folded(named)) == {"Exercise 9.2"}, "numbered in its chapter, as the book numbers it"
     last = _sources(out)[-1]
     assert last.startswith("Before.") and last.endswith("</details>\n\nAfter."), "text after the toggle stays apart"
     assert "return x + 1" not in text and "NotImplementedError" in text
@@ -98,7 +100,7 @@ def test_cut_removes_every_answer_and_a_bad_switch_is_refused(tmp_path):
 def test_cli_folds_by_default_and_cuts_on_request(tmp_path, capsys):
     (tmp_path / "in").mkdir()
     (tmp_path / "in" / "09_tiny.ipynb").write_text(json.dumps(_notebook()))
-    for answers, expected in (([], {"ch9-ex2"}), (["--answers", "cut"], set())):
+    for answers, expected in (([], {"Exercise 9.2"}), (["--answers", "cut"], set())):
         out = tmp_path / f"out{len(answers)}"
         assert main(["student-copies", str(out), "--source", str(tmp_path / "in"), *answers]) == 0
         assert set(_folded("\n".join(_sources(json.loads((out / "09_tiny.ipynb").read_text()))))) == expected
@@ -111,7 +113,7 @@ def test_chapter_5_folds_the_gae_question_and_cuts_the_state_size_answer():
     nb = student_notebook(json.loads((ROOT / "notebooks" / "05_ctde.ipynb").read_text()), answers="fold")
     text = "\n".join(_sources(nb))
     folded = _folded(text)
-    assert "Monte-Carlo return" in folded["ch5-ex2"]
-    assert "ch5-ex1" not in folded and "ch5-ex3" not in folded
+    assert "Monte-Carlo return" in folded["Exercise 5.2"]
+    assert "Exercise 5.1" not in folded and "Exercise 5.3" not in folded
     assert "8n + 1" not in text, "ch5-ex3's prose states state_size's formula"
     assert "# BEGIN SOLUTION" not in text and "{solution}" not in text

@@ -13,6 +13,9 @@
   (``{result}`mappo_vs_ippo:comparison.sampled.difference:+.3f```, see
   :func:`mingle.training.sweeps.quote`), so a measured number in the prose is read from the file
   a benchmark script wrote, never typed; a path the file lacks fails the build.
+* The executed notebook the page's download button offers (``_sources/<page>.ipynb``, copied
+  there by the theme from ``jupyter_execute``) gets the reader notebooks' Markdown
+  (:mod:`mingle.readers`): no MyST left, glued numbers filled in from its own outputs.
 """
 
 from __future__ import annotations
@@ -76,6 +79,28 @@ def _dedupe_scripts(app, pagename, templatename, context, doctree) -> None:
         context["script_files"][:] = unique_scripts(context["script_files"])
 
 
+def _readable_download(app, pagename, templatename, context, doctree) -> None:
+    """Rewrite the downloadable executed notebook's Markdown cells as the reader notebooks have them."""
+    source = context.get("ipynb_source")
+    if not source or chapter_number(pagename) is None:
+        return
+    import json
+    from pathlib import Path
+
+    from mingle import readers
+
+    path = Path(app.outdir) / "_sources" / source
+    if not path.is_file():
+        return
+    nb = json.loads(path.read_text())
+    if not readers.has_myst(nb):
+        return
+    ctx = readers.book(Path(app.srcdir)).context(pagename)
+    ctx.glue = readers.glued_values(nb)
+    nb["cells"] = readers.reader_cells(nb, ctx)
+    path.write_text(json.dumps(nb, indent=1, ensure_ascii=False) + "\n")
+
+
 def result_role(name, rawtext, text, lineno, inliner, options=None, content=None):
     """``{result}`<name>:<path>[:<format>]```: the number, as text; an error node if it is not there."""
     from docutils import nodes
@@ -94,4 +119,6 @@ def setup(app) -> dict[str, Any]:
     # after Sphinx's own toctree collector (priority 500) has assigned the book-wide numbers
     app.connect("env-get-updated", _renumber_exercises, priority=900)
     app.connect("html-page-context", _dedupe_scripts, priority=900)
+    # after sphinx-book-theme's launch buttons (priority 501) have copied the notebook
+    app.connect("html-page-context", _readable_download, priority=900)
     return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}

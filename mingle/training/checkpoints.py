@@ -85,8 +85,14 @@ def load_checkpoint(path_or_name: str | Path) -> dict:
     Raises ``ValueError`` naming the file, the format found in it and the format expected
     when the file is not a checkpoint this version of the kit reads.
     """
+    if not isinstance(path_or_name, (str, os.PathLike)):
+        raise ValueError(f"a checkpoint is a file path or a shipped name (a string), got {path_or_name!r}")
     path = _resolve(path_or_name)
-    data = torch.load(path, map_location="cpu", weights_only=True)
+    try:
+        data = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as err:  # noqa: BLE001 - torch raises UnpicklingError, RuntimeError, EOFError, ... for non-checkpoints
+        reason = " ".join(f"{type(err).__name__}: {err}".split())[:200]
+        raise ValueError(f"{path} is not a Mingle checkpoint: torch cannot load it ({reason})") from None
     found = data.get("format") if isinstance(data, dict) else None
     if found in READS:
         return data
@@ -116,9 +122,14 @@ def load_policy(path_or_name: str | Path, env: EnvBase | None = None, device: st
 
     Defined in chapter 5 (CTDE).
     """
+    from ..world.config import device_error
     from .config import make_training_env
     from .schema import AlgoConfig, typed
 
+    if device_error(device) is not None:
+        raise ValueError(device_error(device))
+    if env is not None and not isinstance(env, EnvBase):
+        raise ValueError(f"env must be a TorchRL environment (mingle.make_env) or None, got {env!r}")
     data = load_checkpoint(path_or_name)
     cfg = OmegaConf.create(data["config"])
     cfg.device = str(device)

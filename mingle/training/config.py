@@ -3,10 +3,10 @@ typed and checked by the schemas of :mod:`mingle.training.schema`."""
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import fields
 
-import torch
 from hydra import compose, initialize_config_module
 from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import HydraException
@@ -20,11 +20,13 @@ from ..env import make_env
 from ..world.config import WorldConfig
 from .schema import (
     CLOSED,
+    SEED,
     AlgoConfig,
     CurriculumConfig,
     LogConfig,
     Parts,
     TrainConfig,
+    device_error,
     explain,
     not_an_option,
     typed,
@@ -71,7 +73,7 @@ def config(overrides: Sequence[str] = ()) -> DictConfig:
     with initialize_config_module(config_module="mingle.configs", version_base="1.3"):
         try:
             cfg = compose(config_name="config", overrides=list(overrides))
-        except HydraException as err:
+        except (HydraException, ValueError) as err:  # ValueError: Hydra's own, e.g. env=5
             raise ValueError(f"{_composition_error(err)} (overrides: {list(overrides)})") from None
     check_config(cfg)
     return cfg
@@ -115,12 +117,10 @@ def check_config(cfg: DictConfig) -> Parts:
             f"algo.critic_input={algo.critic_input!r} reads the Mingle world's global 'state', which VMAS "
             "scenarios do not have: set algo.critic_input=observations"
         )
-    if isinstance(cfg.seed, bool) or not isinstance(cfg.seed, int):
-        raise ValueError(f"seed must be an integer, got {cfg.seed!r}")
-    try:
-        torch.device(cfg.device)
-    except (RuntimeError, TypeError):
-        raise ValueError(f"device must be a torch device such as 'cpu' or 'cuda', got {cfg.device!r}") from None
+    if not SEED.ok(cfg.seed):
+        raise ValueError(f"seed must be {SEED.allowed}, got {cfg.seed!r}")
+    if device_error(cfg.device) is not None:
+        raise ValueError(device_error(cfg.device))
     if env.kind == "mingle":
         world = {k: v for k, v in env_kwargs(cfg).items() if k != "horizon_as_terminal"}  # make_env's own
         _check_world(world, "env.")
@@ -140,9 +140,8 @@ def _check_world(options: dict, prefix: str) -> None:
         WorldConfig.from_kwargs(options)
     except ValueError as err:
         message = str(err)
-        raise ValueError(
-            f"{prefix}{message}" if message.split(" ")[0] in allowed else f"{prefix[:-1]}: {message}"
-        ) from None
+        name = re.match(r"\w*", message).group()  # reward_terms['t'] ... names reward_terms
+        raise ValueError(f"{prefix}{message}" if name in allowed else f"{prefix[:-1]}: {message}") from None
 
 
 def env_kwargs(cfg: DictConfig) -> dict:

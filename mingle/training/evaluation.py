@@ -15,6 +15,25 @@ from ..world.metrics import episode_metrics, summarize
 from .models import STATE_KEY
 
 
+def json_safe(data):
+    """``data`` with every NaN or infinite float (a metric over no episodes, a time to goal no
+    robot reached) as ``None``, so ``json.dumps`` writes ``null``, which strict JSON readers take.
+
+    >>> import json
+    >>> json.dumps(json_safe({"time_to_goal_s": float("nan"), "runs": [1.0, float("inf")]}))
+    '{"time_to_goal_s": null, "runs": [1.0, null]}'
+    """
+    if isinstance(data, dict):
+        return {k: json_safe(v) for k, v in data.items()}
+    if isinstance(data, (list, tuple)):
+        return [json_safe(v) for v in data]
+    if isinstance(data, torch.Tensor) and data.numel() == 1 or getattr(data, "ndim", None) == 0:
+        data = data.item()  # a one-number tensor, a numpy scalar
+    if isinstance(data, float) and not math.isfinite(data):
+        return None
+    return data
+
+
 def metric_options(cfg) -> dict[str, float]:
     """The world's own metric thresholds (s), for :func:`mingle.summarize`."""
     return {"dt": cfg.dt, "min_idle_s": cfg.idle_report_s, "stuck_s": cfg.stuck_s}

@@ -427,7 +427,7 @@ def final_evaluation(checkpoint: Path, episodes: int, path: Path) -> dict:
     """``log.eval_episodes``: the final policy on ``episodes`` unseen episodes (seeds from
     10,000) of its last world, by the mode and sampled, written to ``path`` as JSON."""
     from .checkpoints import load_policy
-    from .evaluation import evaluate
+    from .evaluation import evaluate, json_safe
 
     kwargs = load_checkpoint(checkpoint)["env_kwargs"]
     env = make_env(num_envs=min(100, episodes), seed=EVAL_SEED, **kwargs)
@@ -435,7 +435,7 @@ def final_evaluation(checkpoint: Path, episodes: int, path: Path) -> dict:
     out = {"episodes": episodes, "seed": EVAL_SEED, "world": kwargs}
     for name, deterministic in (("mode", True), ("sampled", False)):
         out[name] = evaluate(policy, env, episodes, seed=EVAL_SEED, deterministic=deterministic)
-    path.write_text(json.dumps(out, indent=1, default=float) + "\n")
+    path.write_text(json.dumps(json_safe(out), indent=1, default=float) + "\n")  # NaN: null
     return out
 
 

@@ -19,9 +19,8 @@ Traceback (most recent call last):
 ValueError: train.lr must be in (0.0, 1.0], got nan
 """
 
-import math
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, fields
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
 from typing import Any, ClassVar
 
 from hydra.core.config_store import ConfigStore
@@ -29,53 +28,43 @@ from omegaconf import MISSING, OmegaConf
 from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
 
 from ..curriculum import Curriculum
+from ..world.config import (  # noqa: F401  (Rule, number and optional are part of this module's interface)
+    DEVICE,
+    FLAG,
+    NUM_ENVS_MAX,
+    SEED_MAX,
+    STEPS_MAX,
+    Rule,
+    WorldConfig,
+    count,
+    device_error,
+    number,
+    one_of,
+    optional,
+)
 from .models import ACTIVATIONS
 
-
-@dataclass(frozen=True)
-class Rule:
-    """What a key allows: ``ok(value)`` says whether ``value`` is allowed, ``allowed`` says it in words."""
-
-    allowed: str
-    ok: Callable[[Any], bool]
-
-
-def _real(x: Any) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
-
-
-def count(minimum: int = 1) -> Rule:
-    """A whole number of at least ``minimum``."""
-    words = "a positive integer" if minimum == 1 else f"an integer >= {minimum}"
-    return Rule(words, lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= minimum)
-
-
-def number(low: float, high: float = math.inf, low_open: bool = False) -> Rule:
-    """A finite number from ``low`` (excluded with ``low_open``) to ``high`` (included)."""
-    if math.isinf(high):
-        words = f"a finite number {'>' if low_open else '>='} {float(low)}"
-    else:
-        words = f"in {'(' if low_open else '['}{float(low)}, {float(high)}]"
-    return Rule(words, lambda x: _real(x) and (low < x if low_open else low <= x) and x <= high)
-
-
-def one_of(*options: str) -> Rule:
-    """One of ``options``."""
-    return Rule(f"one of {', '.join(map(repr, options))}", lambda x: x in options)
-
-
-def optional(rule: Rule) -> Rule:
-    """``rule`` or null (None)."""
-    return Rule(f"{rule.allowed} or null", lambda x: x is None or rule.ok(x))
-
-
-FLAG = Rule("true or false", lambda x: isinstance(x, bool))
+# What a key allows: the same rules as the world's options (mingle.world.config), which declare
+# each range once for the checks and for the tests that feed every key values in and out of it.
+FLAG = replace(FLAG, allowed="true or false")
+SEED = count(0, SEED_MAX)  # the top-level ``seed``: numpy's seeds, which VMAS sets, are 32-bit
+FRAMES_MAX = 10**12  # team frames: far beyond any run, and clear of int64 counters
+BATCH_MAX = 10**8  # frames held in memory at once
 
 
 def checked(rule: Rule, default: Any = MISSING) -> Any:
     """A field whose value must pass ``rule``; without ``default`` the YAML must set it."""
     return field(default=default, metadata={"rule": rule})
 
+
+def world(name: str) -> Rule:
+    """The rule of the world option ``name`` (:class:`~mingle.world.config.WorldConfig`'s field):
+    a key of ``env`` that is a world option allows what the world does."""
+    return next(f.metadata["rule"] for f in fields(WorldConfig) if f.name == name)
+
+
+#: What the top-level keys allow (``seed``, ``device``: the device must be one this machine has).
+TOP_LEVEL: dict[str, Rule] = {"seed": SEED, "device": DEVICE}
 
 _TYPE_WORDS = {int: "an integer", float: "a number", bool: "true or false", str: "a string"}
 
@@ -109,12 +98,12 @@ class TrainConfig(Part):
     """``train``: the PPO loop (frames are team steps; see ``config.yaml`` for each key)."""
 
     key: ClassVar[str] = "train"
-    frames: int = checked(count())
+    frames: int = checked(count(1, FRAMES_MAX))
     init: str | None = None  # keys added after the first release default to their old meaning
     init_critic: bool = checked(FLAG, True)
-    frames_per_batch: int = checked(count())
-    epochs: int = checked(count())
-    minibatch_size: int = checked(count())
+    frames_per_batch: int = checked(count(1, BATCH_MAX))
+    epochs: int = checked(count(1, 10_000))
+    minibatch_size: int = checked(count(1, BATCH_MAX))
     lr: float = checked(number(0, 1, low_open=True))
     lr_final: float | None = checked(optional(number(0, 1)), None)
     max_grad_norm: float = checked(number(0, low_open=True))
@@ -147,13 +136,13 @@ class AlgoConfig(Part):
     """``algo``: the actor and critic (MAPPO or IPPO)."""
 
     key: ClassVar[str] = "algo"
-    name: str = MISSING
+    name: str = checked(one_of("mappo", "ippo"))  # the run's label: algo=mappo or algo=ippo set it with the rest
     critic: str = checked(one_of("centralised", "local"))
     critic_input: str = checked(one_of("state", "observations", "pooled"))
     share_actor: bool = checked(FLAG)
     share_critic: bool = checked(FLAG)
-    depth: int = checked(count(0))
-    num_cells: int = checked(count())
+    depth: int = checked(count(0, 64))
+    num_cells: int = checked(count(1, 65_536))
     activation: str = checked(one_of(*ACTIVATIONS))
     normalise_obs: bool = checked(FLAG)
     value_norm: bool = checked(FLAG)
@@ -171,9 +160,9 @@ class LogConfig(Part):
     wandb: bool = checked(FLAG)
     progress: bool = checked(FLAG)
     gif: bool = checked(FLAG)
-    gif_steps: int | None = checked(optional(count()), None)
+    gif_steps: int | None = checked(optional(count(1, STEPS_MAX)), None)
     checkpoint_every: int = checked(count(0))
-    eval_episodes: int = checked(count(0), 0)
+    eval_episodes: int = checked(count(0, 10**6), 0)
 
 
 @dataclass
@@ -184,18 +173,18 @@ class MingleEnvConfig(Part):
 
     key: ClassVar[str] = "env"
     kind: str = checked(one_of("mingle"))
-    layout: Any = MISSING  # a layout name or a layout mapping
-    n_agents: int = checked(count())
-    num_envs: int = checked(count())
-    max_steps: int | None = checked(optional(count()), None)
-    robot: str = MISSING
-    n_rays: int = MISSING
-    lidar_noise_std: float = MISSING
-    lidar_dropout: float = MISSING
-    safety_filter: bool = MISSING
-    team_reward: bool = False
+    layout: Any = checked(world("layout"))  # a layout name or a layout mapping
+    n_agents: int = checked(world("n_agents"))
+    num_envs: int = checked(count(1, NUM_ENVS_MAX))
+    max_steps: int | None = checked(optional(count(1, STEPS_MAX)), None)
+    robot: str = checked(world("robot"))
+    n_rays: int = checked(world("n_rays"))
+    lidar_noise_std: float = checked(world("lidar_noise_std"))
+    lidar_dropout: float = checked(world("lidar_dropout"))
+    safety_filter: bool = checked(world("safety_filter"))
+    team_reward: bool = checked(world("team_reward"), False)
     horizon_as_terminal: bool = checked(FLAG, False)
-    reward: dict[str, float] = field(default_factory=dict)
+    reward: dict[str, float] = field(default_factory=dict, metadata={"rule": world("reward")})
 
 
 @dataclass
@@ -205,9 +194,9 @@ class VmasEnvConfig(Part):
     key: ClassVar[str] = "env"
     kind: str = checked(one_of("vmas"))
     scenario: str = MISSING
-    n_agents: int = checked(count())
-    num_envs: int = checked(count())
-    max_steps: int | None = checked(optional(count()), None)
+    n_agents: int = checked(count(1, 1024))
+    num_envs: int = checked(count(1, NUM_ENVS_MAX))
+    max_steps: int | None = checked(optional(count(1, STEPS_MAX)), None)
     horizon_as_terminal: bool = checked(FLAG, False)
 
 
@@ -270,17 +259,28 @@ def not_an_option(cls: type[Part], name: str) -> str:
     return f"{cls.key}.{name} is not an option of {cls.key}; allowed: {', '.join(f.name for f in fields(cls))}"
 
 
+_CHECKED_RAW = ("bool", "weights", "pair", "sectors", "terms")  # kinds checked before conversion
+
+
 def typed(cls: type[Part], node: Mapping[str, Any]) -> Part:
     """``node`` (a part of a configuration, typed or not) as the dataclass ``cls``.
 
     Raises ``ValueError`` naming the key for a key ``cls`` does not have, a value of the wrong
     type and a value its rule does not allow.
     """
-    data = OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else dict(node)
     names = [f.name for f in fields(cls)]
+    if not isinstance(node, Mapping) and not OmegaConf.is_dict(node):  # train=5
+        raise ValueError(f"{cls.key} must be a mapping of its keys ({', '.join(names)}), got {node!r}")
+    data = OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else dict(node)
     unknown = sorted(set(data) - set(names))
     if unknown:
         raise ValueError(not_an_option(cls, unknown[0]))
+    for f in fields(cls):  # before OmegaConf converts: it takes any integer for a flag (-1: True)
+        rule, value = f.metadata.get("rule"), data.get(f.name)
+        if rule is None or f.name not in data or rule.kind not in _CHECKED_RAW or rule.ok(value):
+            continue
+        if not (rule.kind == "bool" and isinstance(value, str)):  # "true": OmegaConf's to convert, or name
+            raise ValueError(f"{cls.key}.{f.name} must be {rule.allowed}, got {value!r}")
     try:
         return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(cls), data))
     except OmegaConfBaseException as err:  # a value OmegaConf cannot convert to the field's type
@@ -289,6 +289,8 @@ def typed(cls: type[Part], node: Mapping[str, Any]) -> Part:
 
 def typed_env(node: Mapping[str, Any]) -> MingleEnvConfig | VmasEnvConfig:
     """The ``env`` part as the dataclass of its kind, its extra options left out."""
+    if not isinstance(node, Mapping) and not OmegaConf.is_dict(node):  # env=5
+        raise ValueError(f"env must be a mapping of the world's options, got {node!r}")
     kind = node.get("kind")
     if kind not in ENVS:
         raise ValueError(f"env.kind must be {one_of(*ENVS).allowed}, got {kind!r}")

@@ -1,20 +1,34 @@
-"""Every option of the Mingle world, its default, its unit and where the default comes from.
+"""Every option of the Mingle world, its default, its unit, where the default comes from and
+what it allows.
 
 :class:`WorldConfig` is built from the keyword arguments of :func:`mingle.make_env` (or of
 ``vmas.make_env(scenario=MingleScenario(), ...)``); a misspelt option or a value out of
-range raises ``ValueError`` naming the option and what it accepts.
+range raises ``ValueError`` naming the option, the value and what it accepts.
+
+What an option allows is declared once, as a :class:`Rule` in its field's metadata
+(``fields(WorldConfig)[i].metadata["rule"]``): the checks read it, and so do the tests that
+feed every option values inside and outside its range. A range that depends on other
+options (how many robots a layout holds) is a rule's ``derive``, called with the config.
+
+>>> WorldConfig(door_period=(1.0, float("inf")))
+Traceback (most recent call last):
+...
+ValueError: door_period must be a pair (low, high) of finite numbers > 0.0 with low <= high (s) or None, got (1.0, inf)
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, fields, replace
+from functools import cached_property
 from typing import Any
 
-from .layouts import Layout, load_layout
-from .robots import RobotSpec, robot_spec
-from .sensing import LidarModel
+import torch
+
+from .layouts import Layout, Rect, load_layout
+from .robots import ROBOTS, RobotSpec, robot_spec
+from .sensing import LDS01_BEAMS, LidarModel
 
 DEFAULT_REWARD_WEIGHTS: dict[str, float] = {
     "progress": 10.0,  # potential-based: gamma * phi(s') - phi(s) with phi = -w * distance (m)
@@ -33,16 +47,226 @@ DEFAULT_REWARD_WEIGHTS: dict[str, float] = {
     "spacing": 0.0,  # per step, ramping up as the gap to the nearest robot falls below spacing
 }
 
+SEED_MAX = 2**32 - 1  # numpy's seeds, which VMAS also sets, are 32-bit
+STEPS_MAX = 10**7  # a horizon (steps) beyond any episode the kit runs; int64 counters stay far away
+NUM_ENVS_MAX = 10**6  # environments side by side: more would not fit in memory with any team
+
 
 def _is_number(x: Any) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
 
 
-_SCALAR_CHECKS = {  # annotation -> (test, what it allows)
-    "bool": (lambda x: isinstance(x, bool), "True or False"),
-    "int": (lambda x: isinstance(x, int) and not isinstance(x, bool), "an integer"),
-    "float": (_is_number, "a finite number"),
-}
+def _is_int(x: Any) -> bool:
+    return isinstance(x, int) and not isinstance(x, bool)
+
+
+@dataclass(frozen=True)
+class Rule:
+    """What an option allows: ``ok(value)`` says whether ``value`` is allowed, ``allowed`` says it in words.
+
+    The rest declares the range for whoever generates values (the tests): ``kind`` (``"int"``,
+    ``"float"``, ``"bool"``, ``"choice"``, or a composite: ``"pair"``, ``"sectors"``,
+    ``"weights"``, ``"terms"``, ``"layout"``, ``"device"``), the bounds ``low``/``high``
+    (``low_open``/``high_open``: excluded), ``optional`` (None allowed), ``choices``, ``item``
+    (the rule of each number inside a composite) and ``derive``: for a range that depends on
+    other options, ``derive(config)`` is the rule that applies there.
+    """
+
+    allowed: str
+    ok: Callable[[Any], bool]
+    kind: str = "other"
+    low: float = -math.inf
+    high: float = math.inf
+    low_open: bool = False
+    high_open: bool = False
+    optional: bool = False
+    choices: tuple = ()
+    item: Rule | None = None
+    derive: Callable[[Any], Rule] | None = None
+
+
+def count(minimum: int = 1, maximum: int | None = None, words: str | None = None) -> Rule:
+    """A whole number from ``minimum`` to ``maximum`` (included; None: no limit)."""
+    if words is None and maximum is not None:
+        words = {1: f"a positive integer <= {maximum}", 0: f"an integer >= 0 and <= {maximum}"}.get(
+            minimum, f"an integer in [{minimum}, {maximum}]"
+        )
+    elif words is None:
+        words = "a positive integer" if minimum == 1 else f"an integer >= {minimum}"
+    high = math.inf if maximum is None else maximum
+    return Rule(words, lambda x: _is_int(x) and minimum <= x <= high, "int", minimum, high)
+
+
+def number(
+    low: float = -math.inf,
+    high: float = math.inf,
+    low_open: bool = False,
+    high_open: bool = False,
+    words: str | None = None,
+) -> Rule:
+    """A finite number from ``low`` (excluded with ``low_open``) to ``high`` (excluded with ``high_open``)."""
+    if words is not None:
+        pass
+    elif math.isinf(low) and math.isinf(high):
+        words = "a finite number"
+    elif math.isinf(high):
+        words = f"a finite number {'>' if low_open else '>='} {float(low)}"
+    else:
+        words = f"in {'(' if low_open else '['}{float(low)}, {float(high)}{')' if high_open else ']'}"
+
+    def ok(x: Any) -> bool:
+        if not _is_number(x):
+            return False
+        above = low < x if low_open else low <= x
+        return above and (x < high if high_open else x <= high)
+
+    return Rule(words, ok, "float", low, high, low_open, high_open)
+
+
+def one_of(*options: Any) -> Rule:
+    """One of ``options``."""
+    return Rule(
+        f"one of {', '.join(map(repr, options))}",
+        lambda x: isinstance(x, type(options[0])) and x in options,
+        "choice",
+        choices=options,
+    )
+
+
+def optional(rule: Rule, words: str = "null") -> Rule:
+    """``rule`` or None (``words``: how None is written, ``null`` in YAML, ``None`` in Python)."""
+    derive = None if rule.derive is None else (lambda cfg: optional(rule.derive(cfg), words))
+    return replace(
+        rule, allowed=f"{rule.allowed} or {words}", ok=lambda x: x is None or rule.ok(x), optional=True, derive=derive
+    )
+
+
+def derived(rule: Rule, derive: Callable[[Any], Rule]) -> Rule:
+    """``rule``, narrowed where it applies by ``derive(config)`` (a range that depends on other options)."""
+    return replace(rule, derive=derive)
+
+
+FLAG = Rule("True or False", lambda x: isinstance(x, bool), "bool")
+POSITIVE = number(0, low_open=True, words="a positive finite number")
+FINITE = number()
+SEED = count(0, SEED_MAX)
+
+
+def available_devices() -> list[str]:
+    """The torch devices this machine has: ``cpu``, then ``cuda`` and ``cuda:<i>`` if any, then ``mps``."""
+    out = ["cpu"]
+    if torch.cuda.is_available():
+        out += ["cuda", *(f"cuda:{i}" for i in range(torch.cuda.device_count()))]
+    mps = getattr(torch.backends, "mps", None)
+    if mps is not None and mps.is_available():
+        out += ["mps"]
+    return out
+
+
+def _device_ok(x: Any) -> bool:
+    if not isinstance(x, (str, torch.device)):
+        return False
+    try:
+        dev = torch.device(x)
+    except (RuntimeError, TypeError, ValueError):
+        return False
+    return str(dev) in available_devices()
+
+
+DEVICE = Rule("a torch device available here", _device_ok, "device")
+
+
+def device_error(device: Any, name: str = "device") -> str | None:
+    """The message for a ``device`` this machine cannot run on (named ``name``), else None."""
+    if DEVICE.ok(device):
+        return None
+    return f"{name} must be a torch device available here ({', '.join(available_devices())}), got {device!r}"
+
+
+def _pair_ok(x: Any) -> bool:
+    return isinstance(x, (tuple, list)) and len(x) == 2 and all(POSITIVE.ok(v) for v in x) and x[0] <= x[1]
+
+
+def _sectors_ok(x: Any) -> bool:
+    return isinstance(x, (tuple, list)) and all(
+        isinstance(s, (tuple, list)) and len(s) == 2 and all(FINITE.ok(v) for v in s) for s in x
+    )
+
+
+def _weights_ok(x: Any) -> bool:
+    return isinstance(x, Mapping) and all(isinstance(k, str) and FINITE.ok(v) for k, v in x.items())
+
+
+def _terms_ok(x: Any) -> bool:  # each term is checked, and tried, by rewards.check_terms
+    return isinstance(x, Mapping) and all(isinstance(k, str) for k in x)
+
+
+START_DISTANCE = optional(
+    replace(
+        POSITIVE,
+        allowed="a pair (low, high) of distances > 0.0 m with low <= high (m)",
+        ok=_pair_ok,
+        kind="pair",
+        item=POSITIVE,
+    ),
+    "None",
+)
+LAYOUT = Rule(  # a name is looked up, and a dict checked, by load_layout, whose messages list the names
+    "a layout name (mingle.list_layouts()) or a layout dict",
+    lambda x: isinstance(x, (str, Mapping, Layout)),
+    "layout",
+)
+DOOR_PERIOD = optional(
+    replace(
+        POSITIVE,
+        allowed="a pair (low, high) of finite numbers > 0.0 with low <= high (s)",
+        ok=_pair_ok,
+        kind="pair",
+        item=POSITIVE,
+    ),
+    "None",
+)
+SECTORS = Rule("a list of (start, end) pairs of finite numbers (degrees)", _sectors_ok, "sectors", item=FINITE)
+WEIGHTS = Rule("a mapping of reward term -> finite number", _weights_ok, "weights", item=FINITE)
+TERMS = Rule("a mapping of name -> function of the StepView or 'module:function'", _terms_ok, "terms")
+
+
+def _rule(rule: Rule, default: Any) -> Any:
+    """A field whose value must pass ``rule``."""
+    if default is dict:
+        return field(default_factory=dict, metadata={"rule": rule})
+    return field(default=default, metadata={"rule": rule})
+
+
+def _agents_rule(cfg: WorldConfig) -> Rule:
+    most = cfg.max_agents
+    return count(1, most, words=f"an integer in [1, {most}] (what layout {cfg.layout_data.name!r} holds)")
+
+
+def _obstacles_rule(cfg: WorldConfig) -> Rule:
+    most = cfg.max_obstacles
+    return optional(count(0, most, words=f"at most {most} for layout {cfg.layout_data.name!r}"), "None")
+
+
+def _spacing_rule(cfg: WorldConfig) -> Rule:
+    low, high = 2 * cfg.spec.radius, cfg.max_goal_spacing
+    where = f"layout {cfg.layout_data.name!r} can hold n_agents={cfg.n_agents} goals"
+    rule = number(
+        low, high, words=f"a number in [{low}, {high}] m (the robot's diameter to the widest at which {where})"
+    )
+    return optional(rule, "None")
+
+
+def _start_rule(cfg: WorldConfig) -> Rule:
+    layout = cfg.layout_data
+    n_obs = layout.obstacles.count if cfg.n_obstacles is None else cfg.n_obstacles
+    if not (n_obs or layout.barriers):
+        return START_DISTANCE
+    words = (
+        f"None in a world with obstacles or barriers, which the free places do not avoid (layout "
+        f"{layout.name!r} has {n_obs} obstacle(s) and {len(layout.barriers)} barrier(s); n_obstacles=0 lifts it)"
+    )
+    return Rule(words, lambda x: x is None, "choice", optional=True, choices=(None,))
 
 
 @dataclass(frozen=True)
@@ -67,6 +291,12 @@ class WorldConfig:
         door_hold: a door due to close stays open while a robot stands in its doorway, as
             automatic doors with a presence sensor do.
         door_period: overrides every door's period range (s), e.g. ``(4.0, 6.0)``.
+        start_distance: ``(low, high)`` (m): each robot starts anywhere in the arena at a
+            straight-line distance from its own goal in that range (a free place clear of the
+            walls and of the other robots; the nearest such distance when none lies in the range),
+            instead of in its layout's start region: the stages of a reverse curriculum, which
+            start near the goal and move away. ``None`` (default): the layout's start regions.
+            Not with obstacles or barriers, which the free places do not avoid.
         door_open_fraction: overrides every door's open share of its period (0-1).
         n_obstacles: overrides the layout's number of round obstacles.
         goal_spacing: centre-to-centre spacing (m) of the places goals are drawn from; the
@@ -109,41 +339,42 @@ class WorldConfig:
             ``reward`` names them.
     """
 
-    layout: str | Mapping[str, Any] | Layout = "doors"
-    n_agents: int = 4
-    robot: str = "burger"
-    dt: float = 0.1
-    n_rays: int = 24
-    lidar_noise_std: float = 0.0
-    lidar_dropout: float = 0.0
-    lidar_occluded: tuple[tuple[float, float], ...] = ()
-    goal_radius: float = 0.1
-    neighbour_range: float = 3.5
-    door_beacon: bool = True
-    door_hold: bool = True
-    door_period: tuple[float, float] | None = None
-    door_open_fraction: float | None = None
-    n_obstacles: int | None = None
-    goal_spacing: float | None = None
-    team_reward: bool = False
-    terminate_on_success: bool = False
-    max_steps: int | None = None
-    gamma: float = 0.99
-    time_in_state: bool = True
-    time_in_obs: bool = False
-    idle_speed: float = 0.02
-    idle_turn_rate: float = 0.1
-    blocked_distance: float = 0.3
-    blocked_sector: float = 30.0
-    safety_margin: float = 0.1
-    safety_filter: bool = False
-    safety_gain: float = 2.0
-    deadlock_s: float = 3.0
-    idle_report_s: float = 2.0
-    stuck_s: float = 3.0
-    spacing: float = 0.3
-    reward: Mapping[str, float] = field(default_factory=dict)
-    reward_terms: Mapping[str, Any] = field(default_factory=dict)
+    layout: str | Mapping[str, Any] | Layout = _rule(LAYOUT, "doors")
+    n_agents: int = _rule(derived(count(1), _agents_rule), 4)
+    robot: str = _rule(one_of(*sorted(ROBOTS)), "burger")
+    dt: float = _rule(POSITIVE, 0.1)
+    n_rays: int = _rule(count(1, LDS01_BEAMS), 24)
+    lidar_noise_std: float = _rule(number(0), 0.0)
+    lidar_dropout: float = _rule(number(0, 1, high_open=True), 0.0)
+    lidar_occluded: tuple[tuple[float, float], ...] = _rule(SECTORS, ())
+    goal_radius: float = _rule(POSITIVE, 0.1)
+    neighbour_range: float = _rule(POSITIVE, 3.5)
+    door_beacon: bool = _rule(FLAG, True)
+    door_hold: bool = _rule(FLAG, True)
+    door_period: tuple[float, float] | None = _rule(DOOR_PERIOD, None)
+    start_distance: tuple[float, float] | None = _rule(derived(START_DISTANCE, _start_rule), None)
+    door_open_fraction: float | None = _rule(optional(number(0, 1), "None"), None)
+    n_obstacles: int | None = _rule(derived(optional(count(0), "None"), _obstacles_rule), None)
+    goal_spacing: float | None = _rule(derived(optional(POSITIVE, "None"), _spacing_rule), None)
+    team_reward: bool = _rule(FLAG, False)
+    terminate_on_success: bool = _rule(FLAG, False)
+    max_steps: int | None = _rule(optional(count(1, STEPS_MAX), "None"), None)
+    gamma: float = _rule(number(0, 1, low_open=True), 0.99)
+    time_in_state: bool = _rule(FLAG, True)
+    time_in_obs: bool = _rule(FLAG, False)
+    idle_speed: float = _rule(POSITIVE, 0.02)
+    idle_turn_rate: float = _rule(POSITIVE, 0.1)
+    blocked_distance: float = _rule(POSITIVE, 0.3)
+    blocked_sector: float = _rule(number(0, 180, low_open=True), 30.0)
+    safety_margin: float = _rule(POSITIVE, 0.1)
+    safety_filter: bool = _rule(FLAG, False)
+    safety_gain: float = _rule(POSITIVE, 2.0)
+    deadlock_s: float = _rule(POSITIVE, 3.0)
+    idle_report_s: float = _rule(POSITIVE, 2.0)
+    stuck_s: float = _rule(POSITIVE, 3.0)
+    spacing: float = _rule(POSITIVE, 0.3)
+    reward: Mapping[str, float] = _rule(WEIGHTS, dict)
+    reward_terms: Mapping[str, Any] = _rule(TERMS, dict)
 
     @classmethod
     def from_kwargs(cls, kwargs: Mapping[str, Any]) -> WorldConfig:
@@ -155,71 +386,112 @@ class WorldConfig:
         return cls(**kwargs)
 
     def __post_init__(self) -> None:
-        self._check_types()
-        positive = (
-            "dt",
-            "safety_margin",
-            "goal_radius",
-            "neighbour_range",
-            "idle_speed",
-            "idle_turn_rate",
-            "blocked_distance",
-            "deadlock_s",
-            "spacing",
-            "idle_report_s",
-            "stuck_s",
-        )
-        for name in positive:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-        if isinstance(self.gamma, bool) or not isinstance(self.gamma, (int, float)) or not 0 < self.gamma <= 1:
-            raise ValueError(f"gamma must be a number in (0, 1], got {self.gamma!r}")
-        if self.max_steps is not None and (
-            isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) or self.max_steps < 1
-        ):
-            raise ValueError(
-                f"max_steps must be None or an integer >= 1 (steps of {self.dt} s), got {self.max_steps!r}"
-            )
-        if not 0 < self.blocked_sector <= 180:
-            raise ValueError(f"blocked_sector must be in (0, 180] degrees, got {self.blocked_sector}")
-        if not isinstance(self.n_agents, int) or self.n_agents < 1:
-            raise ValueError(f"n_agents must be an integer >= 1, got {self.n_agents!r}")
-        if self.n_obstacles is not None and (not isinstance(self.n_obstacles, int) or self.n_obstacles < 0):
-            raise ValueError(f"n_obstacles must be an integer >= 0, got {self.n_obstacles!r}")
-        if self.goal_spacing is not None and (
-            not isinstance(self.goal_spacing, (int, float)) or self.goal_spacing < 2 * self.spec.radius
-        ):
-            diameter = 2 * self.spec.radius
-            raise ValueError(
-                f"goal_spacing must be a number >= the robot's diameter {diameter} m, got {self.goal_spacing!r}"
-            )
-        if self.door_open_fraction is not None and not 0 <= self.door_open_fraction <= 1:
-            raise ValueError(f"door_open_fraction must be in [0, 1], got {self.door_open_fraction}")
-        if self.door_period is not None:
-            lo, hi = self.door_period
-            if not 0 < lo <= hi:
-                raise ValueError(f"door_period must be (low, high) with 0 < low <= high (s), got {self.door_period}")
+        """Every option against its rule, then the ranges that depend on other options (what
+        the layout holds), then the user-written reward terms, called once on a test view:
+        all before any robot is built."""
+        for f in fields(self):
+            rule, value = f.metadata["rule"], getattr(self, f.name)
+            if not rule.ok(value):
+                raise ValueError(f"{f.name} must be {rule.allowed}, got {value!r}")
+        try:  # a layout dict's own checks; an unknown name lists the known ones
+            load_layout(self.layout)
+        except ValueError as err:
+            if not isinstance(self.layout, Mapping):
+                raise
+            shown = repr(dict(self.layout))
+            shown = shown if len(shown) <= 200 else shown[:200] + "...}"
+            raise ValueError(f"layout={shown} is not a layout: {err}") from None
+        self.lidar  # noqa: B018  (the LiDAR's own checks)
         known = set(DEFAULT_REWARD_WEIGHTS) | set(self.reward_terms)
         unknown = sorted(set(self.reward) - known)
         if unknown:
-            raise ValueError(f"unknown reward term(s) {unknown}; allowed: {sorted(known)}")
-        robot_spec(self.robot)  # raises for an unknown robot
-        self.lidar  # noqa: B018  (validates the LiDAR options)
-        load_layout(self.layout)
+            raise ValueError(
+                f"unknown reward term(s) {unknown} in reward={dict(self.reward)!r}; allowed: {sorted(known)}"
+            )
+        for f in fields(self):  # what the layout holds: n_agents, n_obstacles, goal_spacing
+            rule, value = f.metadata["rule"], getattr(self, f.name)
+            if rule.derive is not None and value is not None:
+                rule = rule.derive(self)
+                if not rule.ok(value) or (f.name == "goal_spacing" and not self._goals_fit(value)):
+                    raise ValueError(f"{f.name} must be {rule.allowed}, got {value!r}")
+        from .rewards import check_terms  # rewards imports the metrics, which need nothing from here
 
-    def _check_types(self) -> None:
-        """Each plain ``bool``, ``int`` and ``float`` option (``| None`` too) has that type:
-        a finite number for a float, a whole number for an int, True or False for a bool."""
-        for f in fields(self):
-            kind, optional = f.type.removesuffix(" | None"), f.type.endswith(" | None")
-            value = getattr(self, f.name)
-            if (optional and value is None) or kind not in _SCALAR_CHECKS:
+        check_terms(self.reward_terms, self)
+
+    # ------------------------------------------------------------ what a layout holds
+    def _places(self, rect: Rect, radius: float, pitch: float) -> int:
+        """How many bodies of ``radius`` the scenario's grid of ``pitch`` puts in ``rect``."""
+        from .scenario import _slots  # the scenario's own grid, so that the check and the spawn agree
+
+        layout = self.layout_data
+        walls = torch.tensor(layout.walls, dtype=torch.float32)
+        return len(_slots(rect, radius, pitch, walls, layout.half_size)[0])
+
+    def _regions(self, n: int) -> dict[tuple[str, Rect], int]:
+        """(kind, region) -> how many of ``n`` robots start (``"spawn"``) or find their goal there."""
+        routes, out = self.layout_data.routes, {}
+        for i in range(n):
+            route = routes[i % len(routes)]
+            for key in (("spawn", route.spawn), ("goal", route.goal)):
+                out[key] = out.get(key, 0) + 1
+        return out
+
+    @cached_property
+    def max_agents(self) -> int:
+        """The largest team the layout holds (goals no farther apart than the default pitch)."""
+        r = self.spec.radius
+        pitch = 2 * r + 0.1
+        goal_pitch = min(pitch, self.goal_spacing or pitch)
+        routes, used, room = self.layout_data.routes, {}, {}
+        for n in range(10**6):
+            route = routes[n % len(routes)]
+            for key in (("spawn", route.spawn), ("goal", route.goal)):
+                if key not in room:
+                    room[key] = self._places(key[1], r, goal_pitch if key[0] == "goal" else pitch)
+                used[key] = used.get(key, 0) + 1
+                if used[key] > room[key]:
+                    return n
+        return n
+
+    @cached_property
+    def max_obstacles(self) -> int:
+        """The most round obstacles the layout's obstacle region holds (0 without one)."""
+        obstacles, r = self.layout_data.obstacles, self.spec.radius
+        if obstacles.region is None:
+            return 0
+        lo, hi = obstacles.radius
+        several = self._places(obstacles.region, hi, 2 * hi + 2 * r)  # two or more: the largest is hi
+        if several >= 2:
+            return several
+        return 1 if self._places(obstacles.region, 0.5 * (lo + hi), lo + hi + 2 * r) >= 1 else 0
+
+    def _goals_fit(self, pitch: float) -> bool:
+        r = self.spec.radius
+        return all(
+            m <= self._places(rect, r, pitch)
+            for (kind, rect), m in self._regions(self.n_agents).items()
+            if kind == "goal"
+        )
+
+    @cached_property
+    def max_goal_spacing(self) -> float:
+        """The widest ``goal_spacing`` (m) at which every goal region holds its ``n_agents`` goals
+        (inf where each robot has a region of its own)."""
+        from .scenario import _CLEARANCE
+
+        r, half, widest = self.spec.radius, self.layout_data.half_size, math.inf
+        for (kind, ((x0, y0), (x1, y1))), m in self._regions(self.n_agents).items():
+            if kind != "goal" or m <= 1:
                 continue
-            ok, allowed = _SCALAR_CHECKS[kind]
-            if not ok(value):
-                allowed += " or None" if optional else ""
-                raise ValueError(f"{f.name} must be {allowed}, got {value!r} ({type(value).__name__})")
+            edge = r + _CLEARANCE  # the grid's span, as the scenario's _slots clips it
+            w = min(x1, half[0] - edge) - max(x0, -half[0] + edge)
+            h = min(y1, half[1] - edge) - max(y0, -half[1] + edge)
+            # the grid changes only where the pitch crosses span / k: try each, widest first
+            cuts = sorted({s / k for s in (w, h) if s > 0 for k in range(1, int(s / (2 * r)) + 2)}, reverse=True)
+            rect = ((x0, y0), (x1, y1))
+            below = (math.floor(c * (1 - 1e-9) * 1e4) / 1e4 for c in cuts if c >= 2 * r)  # just below a cut
+            widest = min(widest, next((p for p in below if m <= self._places(rect, r, p)), 2 * r))
+        return widest
 
     @property
     def spec(self) -> RobotSpec:
@@ -234,7 +506,7 @@ class WorldConfig:
             occluded=tuple(tuple(s) for s in self.lidar_occluded),
         )
 
-    @property
+    @cached_property
     def layout_data(self) -> Layout:
         return load_layout(self.layout)
 

@@ -59,8 +59,13 @@ import path ``"package.module:function"``; its weight defaults to 1.
 
 from __future__ import annotations
 
+import functools
 import importlib
+import inspect
+import sys
 from collections.abc import Callable, Mapping
+from dataclasses import fields
+from typing import Any
 
 import torch
 from torch import Tensor
@@ -155,21 +160,89 @@ if not set(PENALTIES) <= set(TERMS):  # checked at import: the warm-up scales te
     raise ImportError(f"PENALTIES {sorted(set(PENALTIES) - set(TERMS))} are not reward terms")
 
 
+def _home(term: Any) -> str:
+    """The top-level module a callable comes from ('' when it does not say)."""
+    while isinstance(term, functools.partial):
+        term = term.func
+    return (getattr(term, "__module__", None) or "").split(".")[0]
+
+
 def resolve_terms(terms: Mapping[str, RewardTerm | str]) -> dict[str, RewardTerm]:
-    """User-written terms by name: callables as given, ``"module:function"`` imported."""
+    """User-written terms by name: callables as given, ``"module:function"`` imported.
+
+    A term from Python's standard library (``"os:system"``, ``print``) is refused before it is
+    ever called: a reward term is a function written for the :class:`StepView`.
+    """
     out = {}
     for name, term in terms.items():
         if name in TERMS:
-            raise ValueError(f"reward_terms: {name!r} is a built-in term; give yours another name")
+            raise ValueError(f"reward_terms[{name!r}]: {name!r} is a built-in term; give yours another name")
+        given = term
         if isinstance(term, str):
             module, _, attr = term.partition(":")
             try:
                 term = getattr(importlib.import_module(module), attr)
-            except (ImportError, AttributeError, ValueError) as err:
+            except (ImportError, AttributeError, ValueError, TypeError) as err:
                 raise ValueError(f"reward_terms[{name!r}]: cannot import {term!r} ('package.module:function')") from err
-        if not callable(term):
-            raise ValueError(f"reward_terms[{name!r}] must be a function of the StepView, got {term!r}")
+        if not callable(term) or isinstance(term, type):
+            raise ValueError(f"reward_terms[{name!r}] must be a function of the StepView, got {given!r}")
+        if _home(term) in sys.stdlib_module_names:
+            raise ValueError(
+                f"reward_terms[{name!r}] must be a function of the StepView written for it, got {given!r} "
+                f"from Python's standard library ({_home(term)})"
+            )
         out[name] = term
+    return out
+
+
+def probe_view(n_agents: int, n_rays: int = 24, window: int = 30, batch: int | None = None) -> StepView:
+    """A :class:`StepView` of ``batch`` environments (``n_agents + 1`` unless given: never equal to
+    ``n_agents``) with every robot 1 m from its goal, standing still: what a user-written term is
+    tried on before the world is built."""
+    b = n_agents + 1 if batch is None else batch
+    per_robot = {"pos": (b, n_agents, 2), "goal": (b, n_agents, 2), "lidar": (b, n_agents, n_rays)}
+    per_robot["dist_window"] = (b, n_agents, window + 1)
+    flags = {"on_goal", "arrived", "newly_arrived", "contact_agent", "contact_wall", "contact_obstacle", "idle"}
+    values = {}
+    for f in fields(StepView):
+        if f.name in ("t", "time_left", "terminal"):
+            values[f.name] = torch.zeros(b, dtype=torch.bool) if f.name == "terminal" else torch.ones(b)
+        elif f.name in flags or f.name == "blocked":
+            values[f.name] = torch.zeros(b, n_agents, dtype=torch.bool)
+        elif f.type in ("Tensor", Tensor):
+            values[f.name] = torch.ones(per_robot.get(f.name, (b, n_agents)))
+        else:  # the world's constants
+            values[f.name] = 0.1 if f.name in ("dt", "safety_margin") else 1.0
+    return StepView(**values)
+
+
+def check_terms(terms: Mapping[str, RewardTerm | str], cfg: Any) -> dict[str, RewardTerm]:
+    """:func:`resolve_terms`, each term then called once on a :func:`probe_view` of the world
+    ``cfg`` (a :class:`~mingle.world.config.WorldConfig`): a term that cannot take the view, or
+    does not return a [B, N] tensor for it, raises ``ValueError`` naming it before the world is built."""
+    out = resolve_terms(terms)
+    if not out:
+        return out
+    view = probe_view(cfg.n_agents, cfg.n_rays, cfg.deadlock_steps)
+    want = tuple(view.dist.shape)
+    for name, term in out.items():
+        given = terms[name]
+        try:
+            inspect.signature(term).bind(view)
+        except TypeError as err:
+            raise ValueError(f"reward_terms[{name!r}] must take one argument, the StepView; {given!r}: {err}") from None
+        except ValueError:  # a builtin without a signature: the call below tells
+            pass
+        try:
+            value = term(view)
+        except Exception as err:  # noqa: BLE001 - any failure of user code is reported as the option's
+            raise ValueError(
+                f"reward_terms[{name!r}] = {given!r} fails on a test StepView: {type(err).__name__}: {err}"
+            ) from None
+        shape = tuple(value.shape) if isinstance(value, Tensor) else None
+        if shape != want:
+            got = f"shape {shape}" if shape is not None else type(value).__name__
+            raise ValueError(f"reward_terms[{name!r}] must return shape {want} (a [B, N] tensor), got {got}: {given!r}")
     return out
 
 

@@ -184,6 +184,11 @@ class MingleScenario(BaseScenario):
                     f"{list(rect)} fits {len(centres)} robot(s) of radius {r} m but {len(robots)} need it"
                 )
             self.places.append((kind, torch.tensor(robots), centres.to(self.dev), jitter.to(self.dev)))
+        self.free_places = None
+        if self.cfg.start_distance is not None:  # anywhere in the arena clear of the walls
+            hx, hy = self.layout.half_size
+            centres, jitter = _slots(((-hx, -hy), (hx, hy)), r, 2 * r + 0.1, walls, self.layout.half_size)
+            self.free_places = (centres.to(self.dev), jitter.to(self.dev))
         self.obstacle_places = None
         if n_obs:
             rmax = float(self.obs_radius.max())
@@ -253,11 +258,33 @@ class MingleScenario(BaseScenario):
         goals = torch.zeros(b, self.n, 2, device=self.dev)
         for kind, robots, centres, jitter in self.places:
             (starts if kind == "spawn" else goals)[:, robots.to(self.dev)] = _sample(centres, jitter, b, len(robots))
+        if self.free_places is not None:  # after the goals, so the goals' draws stay as they were
+            starts = self._starts_near(goals)
         heading = (2 * torch.rand(b, self.n, device=self.dev) - 1) * math.pi
         self.goals[idx] = goals
         for i, agent in enumerate(self.world.agents):
             self._set(agent.set_pos, starts[:, i], env_index)
             self._set(agent.set_rot, heading[:, i : i + 1], env_index)
+
+    def _starts_near(self, goals: Tensor) -> Tensor:
+        """[b, N, 2] starts (m): each robot's a distinct free place, jittered, at a distance from its
+        goal in ``cfg.start_distance`` (the jittered place nearest that range when none lies in it)."""
+        centres, jitter = self.free_places
+        low, high = self.cfg.start_distance
+        b = goals.shape[0]
+        # jitter every place first, so the range holds for the position a robot actually gets
+        places = centres[None] + (2 * torch.rand(b, len(centres), 2, device=self.dev) - 1) * jitter
+        d = torch.cdist(goals, places)  # [b, N, P]
+        outside = (low - d).clamp_min(0) + (d - high).clamp_min(0)  # m beyond the range, 0 inside
+        score = torch.where(outside == 0, torch.rand_like(d), -1.0 - outside)  # random in range, else nearest
+        taken = torch.zeros(b, len(centres), dtype=torch.bool, device=self.dev)
+        starts = torch.zeros_like(goals)
+        rows = torch.arange(b, device=self.dev)
+        for i in range(self.n):  # robots one by one (not environments), so that no two share a place
+            pick = score[:, i].masked_fill(taken, -math.inf).argmax(-1)
+            taken[rows, pick] = True
+            starts[:, i] = places[rows, pick]
+        return starts
 
     def _place_obstacles(self, env_index: int | None) -> None:
         """Random obstacle positions, distinct places of the layout's obstacle region."""
