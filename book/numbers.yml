@@ -103,16 +103,6 @@
   source: "the assumed seed standard deviation of chapter 8's power example and exercise"
 
 # Time estimates (not measurements): chapters, exercises, presentation slots
-- number: "15 min"
-  source: "chapter 0's time estimate (its Time line), in the instructors' table"
-- number: "45 min"
-  source: "chapters' time estimates (their Time lines), in the instructors' table"
-- number: "60 min"
-  source: "chapters' time estimates (their Time lines), in the instructors' table"
-- number: "75 min"
-  source: "chapters' time estimates (their Time lines), in the instructors' table"
-- number: "90 min"
-  source: "chapter 8's time estimate (its Time line), in the instructors' table"
 - number: "2 minutes"
   source: "the capstone presentation's time slots (chapter 10)"
 - number: "3 minutes"

@@ -24,6 +24,7 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 ALLOW_LIST = ROOT / "book" / "numbers.yml"
 GENERATED = re.compile(r"<!-- results: [\w-]+ -->.*?<!-- /results -->", re.DOTALL)  # README blocks
+COURSE = re.compile(r"<!-- course: \w+ -->.*?<!-- /course -->", re.DOTALL)  # tools/course_plan.py writes them
 _REMOVE = [
     re.compile(r"\A---\n.*?\n---\n", re.DOTALL),  # jupytext front matter
     re.compile(r"^(```+|~~~+)[^\n]*\n.*?^\1[ \t]*$", re.DOTALL | re.MULTILINE),  # code cells and fences
@@ -60,6 +61,7 @@ def prose(text: str, readme: bool = False) -> str:
 
     if readme:
         text = GENERATED.sub(blank, text)
+    text = COURSE.sub(blank, text)
     for pattern in _REMOVE:
         text = pattern.sub(blank, text)
     return text
