@@ -1,0 +1,43 @@
+"""Does a curriculum rescue a sparse reward? On ``corridor`` with 2 robots and the sparse reward
+(goal bonus and contact penalties only), which learns nothing from scratch in 600k frames
+(``shaping_corridor.json``), a reverse curriculum (``curriculum=reverse``: starts near the goal,
+moving away as the team succeeds) against training on the full task from the first frame, at
+equal frames, both judged on the full task (the layout's own starts) on 500 unseen episodes.
+
+``BASE`` pins everything the comparison depends on (issue 29, section 2), so that a change of
+the kit's defaults does not move it. Pilot first, on seeds from 100, then 5 fresh seeds::
+
+    python benchmarks/reverse_curriculum.py --seeds 2 --first-seed 100 --threads 1    # the pilot
+    python benchmarks/reverse_curriculum.py --seeds 5 --threads 1                     # the comparison
+"""
+
+from __future__ import annotations
+
+from compare import cli
+
+BASE = [
+    "env.layout=corridor",
+    "env.n_agents=2",
+    "env.num_envs=100",
+    "+env.reward={progress: 0.0, distance: 0.0, time: 0.0}",
+    "train.frames_per_batch=30000",
+    "train.minibatch_size=3000",
+    "train.epochs=5",
+    "train.lr=2e-3",
+    "train.entropy_coeff=3e-3",
+    "log.gif=false",
+    "log.tensorboard=false",
+    "log.progress=false",
+]
+ARMS = {"reverse": [*BASE, "curriculum=reverse"], "scratch": BASE}
+
+if __name__ == "__main__":
+    cli(
+        "reverse_curriculum",
+        ARMS,
+        compare=("reverse", "scratch"),
+        seeds=5,
+        frames=1_200_000,
+        description=__doc__.splitlines()[0],
+        judge_in=BASE,
+    )
