@@ -3,6 +3,7 @@ progress for the discount used, and shaping terms that cannot be dodged or turne
 the team."""
 
 import math
+import re
 
 import pytest
 import torch
@@ -225,21 +226,21 @@ def _greedy(sc) -> torch.Tensor:
 @pytest.mark.parametrize(
     "options, message",
     [
-        ({"gamma": 0.0}, "gamma must be a number in (0, 1]"),
-        ({"gamma": 1.5}, "gamma must be a number in (0, 1]"),
-        ({"deadlock_s": -1.0}, "deadlock_s must be a positive finite number"),
-        ({"deadlock_s": float("nan")}, "deadlock_s must be a finite number, got nan"),
-        ({"goal_radius": float("nan")}, "goal_radius must be a finite number, got nan"),
-        ({"max_steps": 0}, "max_steps must be None or an integer >= 1"),
-        ({"team_reward": "yes"}, "team_reward must be True or False, got 'yes' (str)"),
-        ({"lidar_noise_std": "abc"}, "lidar_noise_std must be a finite number, got 'abc' (str)"),
-        ({"n_rays": 2.5}, "n_rays must be an integer, got 2.5 (float)"),
-        ({"door_open_fraction": "half"}, "door_open_fraction must be a finite number or None, got 'half'"),
-        ({"max_steps": True}, "max_steps must be an integer or None, got True (bool)"),
+        ({"gamma": 0.0}, "gamma must be in (0.0, 1.0], got 0.0"),
+        ({"gamma": 1.5}, "gamma must be in (0.0, 1.0], got 1.5"),
+        ({"deadlock_s": -1.0}, "deadlock_s must be a positive finite number, got -1.0"),
+        ({"deadlock_s": float("nan")}, "deadlock_s must be a positive finite number, got nan"),
+        ({"goal_radius": float("nan")}, "goal_radius must be a positive finite number, got nan"),
+        ({"max_steps": 0}, "max_steps must be a positive integer <= 10000000 or None, got 0"),
+        ({"team_reward": "yes"}, "team_reward must be True or False, got 'yes'"),
+        ({"lidar_noise_std": "abc"}, "lidar_noise_std must be a finite number >= 0.0, got 'abc'"),
+        ({"n_rays": 2.5}, "n_rays must be a positive integer <= 360, got 2.5"),
+        ({"door_open_fraction": "half"}, "door_open_fraction must be in [0.0, 1.0] or None, got 'half'"),
+        ({"max_steps": True}, "max_steps must be a positive integer <= 10000000 or None, got True"),
     ],
 )
 def test_bad_signal_options_are_named(options, message):
-    with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)").replace("]", r"\]")):
+    with pytest.raises(ValueError, match=re.escape(message)):
         mingle.make_env(layout="open", n_agents=1, num_envs=1, **options)
 
 

@@ -63,7 +63,8 @@ def test_a_bad_setting_is_reported_and_the_world_kept():
     before = ex.env
     ex._changed("n_agents", 500)  # more robots than the arena holds
     assert ex.env is before and ex.settings["n_agents"] == 1
-    assert ex.controls["status"].value.startswith("not changed: n_agents=500")
+    status = ex.controls["status"].value
+    assert status.startswith("not changed: n_agents must be") and "got 500" in status
 
 
 def test_steps_per_click_must_be_positive():
