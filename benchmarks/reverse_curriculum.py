@@ -4,7 +4,8 @@
 moving away as the team succeeds) against training on the full task from the first frame, at
 equal frames, both judged on the full task (the layout's own starts) on 500 unseen episodes.
 
-``BASE`` pins everything the comparison depends on (issue 29, section 2), so that a change of
+``gentle`` (``curriculum=reverse_gentle``) takes smaller steps and a lower bar, designed after
+the pilot of ``reverse`` stalled before the full task. ``BASE`` pins everything the comparison depends on (issue 29, section 2), so that a change of
 the kit's defaults does not move it. Pilot first, on seeds from 100, then 5 fresh seeds::
 
     python benchmarks/reverse_curriculum.py --seeds 2 --first-seed 100 --threads 1    # the pilot
@@ -29,7 +30,11 @@ BASE = [
     "log.tensorboard=false",
     "log.progress=false",
 ]
-ARMS = {"reverse": [*BASE, "curriculum=reverse"], "scratch": BASE}
+ARMS = {
+    "reverse": [*BASE, "curriculum=reverse"],
+    "gentle": [*BASE, "curriculum=reverse_gentle"],  # smaller steps, after the pilot of `reverse`
+    "scratch": BASE,
+}
 
 if __name__ == "__main__":
     cli(
