@@ -5,11 +5,11 @@ moving away as the team succeeds) against training on the full task from the fir
 equal frames, both judged on the full task (the layout's own starts) on 500 unseen episodes.
 
 ``gentle`` (``curriculum=reverse_gentle``) takes smaller steps and a lower bar, designed after
-the pilot of ``reverse`` stalled before the full task. ``BASE`` pins everything the comparison depends on (issue 29, section 2), so that a change of
-the kit's defaults does not move it. Pilot first, on seeds from 100 (``reverse`` stalled,
-``gentle`` reached the full task on both seeds; the pilot's file was renamed
-``reverse_curriculum_pilot.json`` once it was written), then the chosen schedule on 5 fresh
-seeds, into ``reverse_curriculum.json``::
+the pilot of ``reverse`` stalled before the full task. ``BASE`` pins everything the comparison
+depends on (issue 29, section 2), so that a change of the kit's defaults does not move it.
+Pilot first, on seeds from 100 (``reverse`` stalled, ``gentle`` reached the full task on both
+seeds; the pilot's file was renamed ``reverse_curriculum_pilot.json`` once it was written),
+then the chosen schedule on 5 fresh seeds, into ``reverse_curriculum.json``::
 
     python benchmarks/reverse_curriculum.py --seeds 2 --first-seed 100 --threads 1    # the pilot
     python benchmarks/reverse_curriculum.py --seeds 5 --threads 1 --arms gentle scratch \
