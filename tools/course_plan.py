@@ -98,8 +98,7 @@ def numbers() -> dict[str, str]:
     return {label: f"{ch['number']}.{k}" for ch in chapters() for k, label in enumerate(ch["exercises"], start=1)}
 
 
-def _names(items: dict[str, int]) -> str:
-    shown = numbers()
+def _names(items: dict[str, int], shown: dict[str, str]) -> str:
     return ", ".join(shown[k] for k in items)
 
 
@@ -115,9 +114,11 @@ def render(name: str) -> str:
     if name == "plan":
         lab_minutes = yaml.safe_load(PLAN.read_text())["lab_minutes"]
         lines = [f"| week | lecture | lab ({lab_minutes} min) | homework |", "| --- | --- | --- | --- |"]
+        shown = numbers()  # read the chapters once, not once per row
         for r in plan_rows():
-            lab = f"exercises {_names(r['lab'])} ({sum(r['lab'].values())} min)" if r["lab"] else "project work"
-            home = "; ".join(x for x in (f"exercises {_names(r['homework'])}" if r["homework"] else "", r["text"]) if x)
+            lab = f"exercises {_names(r['lab'], shown)} ({sum(r['lab'].values())} min)" if r["lab"] else "project work"
+            extra = f"exercises {_names(r['homework'], shown)}" if r["homework"] else ""
+            home = "; ".join(x for x in (extra, r["text"]) if x)
             lines.append(f"| {r['week']} | {r['lecture']} | {lab} | {home} |")
         return "\n".join(lines)
     raise ValueError(f"no course block called {name!r}; known: times, plan")
