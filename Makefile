@@ -5,7 +5,8 @@
 #               and a strict (-W -n) build of the book's structure
 # and a few more:
 #   make book-fresh    the book with every chapter run again (CI, releases)
-#   make browser-test  the rendered book in headless Chromium (see tools/browser_test.py)
+#   make book-student  the students' edition: no solutions, Colab buttons on student/notebooks/
+#   make browser-test  both editions, rendered, in headless Chromium (see tools/browser_test.py)
 #   make colab-check   every chapter with the newest torch pip installs here (tools/colab_check.sh)
 PYTHON ?= python3
 VENV   ?= .venv
@@ -14,7 +15,8 @@ BIN    := $(VENV)/bin
 JB_FLAGS := -W -n --keep-going
 TORCH_INDEX ?= https://download.pytorch.org/whl/cpu
 
-.PHONY: book book-fresh test lint unit nbval students book-check browser-test colab-check notebooks demo bench clean
+.PHONY: book book-fresh book-student test lint unit nbval students book-check browser-test browser-test-instructors \
+	browser-test-student colab-check notebooks demo bench clean
 
 $(VENV)/.installed: pyproject.toml requirements-ci.txt
 	$(PYTHON) -m venv $(VENV)
@@ -37,6 +39,15 @@ book: $(VENV)/.installed
 	MINGLE_STATIC=1 $(PY) tools/book_build.py invalidate _build
 	$(BUILD_ENV) MINGLE_STATIC=1 $(BIN)/jupyter-book build . $(JB_FLAGS)
 	@echo "open _build/html/index.html"
+
+# The students' edition, for a class: the same pages without solutions (a conceptual exercise's
+# answer folded as a self-check answer), Colab buttons opening student/notebooks/ (committed,
+# written by `make notebooks`). Made with the outputs `make book` cached (_build/.jupyter_cache),
+# so nothing runs again: tools/student_book.py writes its source folder, then one Sphinx build.
+book-student: book
+	$(PY) tools/student_book.py _build/.jupyter_cache _build/student/src
+	$(BIN)/jupyter-book build _build/student/src --path-output _build/student $(JB_FLAGS)
+	@echo "open _build/student/_build/html/index.html"
 
 book-fresh: $(VENV)/.installed
 	rm -rf _build/.jupyter_cache _build/.doctrees _build/jupyter_execute _build/html _build/.kit-fingerprint
@@ -67,16 +78,28 @@ book-check: $(VENV)/.installed
 
 # The rendered book in headless Chromium (/usr/bin/chromium, Debian's `chromium` package;
 # set CHROMIUM to use another): console errors, images, math, links, launch buttons,
-# dropdowns, search; screenshots in _build/screenshots. The chapters run in fast mode,
-# cached between runs; BROWSER_EXECUTE=off checks the pages without their outputs.
+# solutions (folded; none in the students' edition), dropdowns, search; screenshots in
+# _build/screenshots and _build/screenshots-student. The chapters run in fast mode, cached
+# between runs; BROWSER_EXECUTE=off checks the pages without their outputs. The students'
+# edition is made with the outputs the instructors' build cached (nothing runs twice).
 BROWSER_EXECUTE ?= cache
-browser-test: $(VENV)/.installed
+BROWSER_FIGURES = $(if $(filter off,$(BROWSER_EXECUTE)),,--expect-figures)
+browser-test: browser-test-instructors browser-test-student
+
+browser-test-instructors: $(VENV)/.installed
 	$(PY) tools/book_build.py config --execute $(BROWSER_EXECUTE) --out _build/_config_browser.yml
 	MINGLE_FAST=1 MINGLE_STATIC=1 $(PY) tools/book_build.py invalidate _build/browser/_build
 	$(BUILD_ENV) MINGLE_FAST=1 MINGLE_STATIC=1 $(BIN)/jupyter-book build . --config _build/_config_browser.yml \
 		--path-output _build/browser $(JB_FLAGS)
-	$(PY) tools/browser_test.py _build/browser/_build/html --screenshots _build/screenshots \
-		$(if $(filter off,$(BROWSER_EXECUTE)),,--expect-figures)
+	$(PY) tools/browser_test.py _build/browser/_build/html --screenshots _build/screenshots $(BROWSER_FIGURES)
+
+# after browser-test-instructors, whose cached outputs it reuses
+browser-test-student: $(VENV)/.installed
+	$(PY) tools/student_book.py _build/browser/_build/.jupyter_cache _build/browser-student/src \
+		$(if $(filter off,$(BROWSER_EXECUTE)),--no-outputs)
+	$(BIN)/jupyter-book build _build/browser-student/src --path-output _build/browser-student $(JB_FLAGS)
+	$(PY) tools/browser_test.py _build/browser-student/_build/html --edition students \
+		--config _build/browser-student/src/_config.yml --screenshots _build/screenshots-student $(BROWSER_FIGURES)
 
 # The Colab path against the newest torch this machine installs (several GB; a release check,
 # not CI): tools/colab_check.sh. COLAB_TORCH=torch==X.Y.Z picks a release.
@@ -86,7 +109,8 @@ colab-check:
 test: lint unit nbval students book-check
 
 # write every chapter's reader notebook (.ipynb: what Jupyter and Colab open) from its MyST
-# source (.md, what authors edit) after editing the .md: tools/reader_notebooks.py
+# source (.md, what authors edit) after editing the .md, and its student notebook
+# (student/notebooks/, what the students' edition opens): tools/reader_notebooks.py
 notebooks: $(VENV)/.installed
 	$(PY) tools/reader_notebooks.py
 

@@ -9,7 +9,10 @@ only_build_toc_files: true
 exclude_patterns: [".venv/*", "_build/*", "runs/*", "notebooks/*.ipynb", "**/.ipynb_checkpoints", "**/.pytest_cache", ".pytest_cache/*", "README.md", "tests/*", "benchmarks/*", "mingle/*", "book/compute_table.md"]
 
 # The one place the repository's address is set: the launch buttons read it, and a
-# test checks that every chapter's Colab install cell uses it.
+# test checks that every chapter's Colab install cell uses it. A launch button opens
+# {path_to_book}/{page}.ipynb: notebooks/NN_name.ipynb here; the students' edition
+# (make book-student, tools/student_book.py) sets path_to_book to `student`, so that its
+# buttons open the student notebooks, student/notebooks/NN_name.ipynb.
 repository:
   url: https://github.com/mingle-rl/mingle
   branch: main

@@ -11,15 +11,13 @@ with the wall clock. Run it on an otherwise idle machine, with the venv already 
 
 from __future__ import annotations
 
-import json
 import subprocess
 import time
 from pathlib import Path
 
-from compare import git_commit, machine
+from mingle.judging import provenance, write_results
 
 ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "mingle" / "results" / "book_build.json"
 STEPS = {"fresh": ["make", "book-fresh"], "cached": ["make", "book"]}
 
 
@@ -38,12 +36,11 @@ def chapters_cached() -> int:
 
 
 if __name__ == "__main__":
-    results = {"command": "python benchmarks/book_build.py", "commit": git_commit(), "machine": machine()}
+    results = provenance("python benchmarks/book_build.py")
     for name, command in STEPS.items():
         seconds = timed(command)
         results[name] = {"command": " ".join(command), "wall_s": seconds}
         print(f"{' '.join(command)}: {seconds:.0f} s", flush=True)
     results["fresh"]["notebooks_cached"] = chapters_cached()
     results["conditions"] = "nothing else running; the venv installed beforehand; chapters at their full budgets"
-    RESULTS.write_text(json.dumps(results, indent=1) + "\n")
-    print(f"wrote {RESULTS}")
+    print(f"wrote {write_results('book_build', results)}")

@@ -13,50 +13,13 @@ median of each and their ratio, and writes ``mingle/results/critic_speed.json``.
 from __future__ import annotations
 
 import argparse
-import json
-import platform
 import statistics
-import subprocess
-import time
-from pathlib import Path
 
 import torch
-from torchrl.collectors import Collector
-from torchrl.data import LazyTensorStorage, ReplayBuffer, SamplerWithoutReplacement
 
 import mingle
-from mingle.training.models import input_statistics
-from mingle.training.ppo import _build, _update
-
-RESULTS = Path(__file__).resolve().parents[1] / "mingle" / "results" / "critic_speed.json"
-
-
-def one_batch(cfg):
-    env = mingle.training.make_training_env(cfg)
-    obs_norm, state_norm = input_statistics(env, seed=cfg.seed)
-    actor, *_ = _build(env, cfg, obs_norm, state_norm)
-    collector = Collector(env, actor, frames_per_batch=cfg.train.frames_per_batch, total_frames=-1)
-    batch = next(iter(collector))
-    collector.shutdown()
-    return env, obs_norm, state_norm, batch
-
-
-def update_fps(cfg, env, obs_norm, state_norm, batch) -> float:
-    torch.manual_seed(cfg.seed)
-    _, _, loss, optim = _build(env, cfg, obs_norm, state_norm)
-    buffer = ReplayBuffer(
-        storage=LazyTensorStorage(cfg.train.frames_per_batch),
-        sampler=SamplerWithoutReplacement(),
-        batch_size=cfg.train.minibatch_size,
-    )
-
-    class NoCollector:  # the update asks the collector to refresh its weights; nothing to refresh here
-        def update_policy_weights_(self) -> None:
-            pass
-
-    start = time.perf_counter()
-    _update(batch.clone(), loss, optim, buffer, cfg.train, NoCollector())
-    return batch.numel() / (time.perf_counter() - start)
+from mingle.judging import command_line, provenance, write_results
+from mingle.judging.speed import critic_batch, update_fps
 
 
 def main() -> None:
@@ -69,7 +32,7 @@ def main() -> None:
         raise SystemExit(f"--rounds must be >= 1, got {args.rounds}")
     torch.set_num_threads(args.threads)
     base = mingle.config(args.overrides)
-    env, obs_norm, state_norm, batch = one_batch(base)
+    env, obs_norm, state_norm, batch = critic_batch(base)
     critics = {"state": [], "pooled": []}
     for r in range(args.rounds):
         for name in critics:
@@ -79,12 +42,8 @@ def main() -> None:
     median = {k: statistics.median(v) for k, v in critics.items()}
     ratio = median["pooled"] / median["state"]
     print(f"median update: state {median['state']:,.0f}, pooled {median['pooled']:,.0f} frames/s; ratio {ratio:.2f}")
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
     out = {
-        "command": f"python benchmarks/critic_speed.py --rounds {args.rounds} --threads {args.threads} "
-        + " ".join(args.overrides),
-        "commit": commit,
-        "machine": f"{platform.machine()}, {torch.get_num_threads()} threads, {platform.processor() or 'cpu'}",
+        **provenance(command_line("benchmarks/critic_speed.py")),
         "n_agents": int(base.env.n_agents),
         "layout": str(base.env.layout),
         "frames_per_batch": int(base.train.frames_per_batch),
@@ -93,8 +52,7 @@ def main() -> None:
         "median_update_fps": median,
         "pooled_over_state": ratio,
     }
-    RESULTS.write_text(json.dumps(out, indent=2) + "\n")
-    print(f"wrote {RESULTS}")
+    print(f"wrote {write_results('critic_speed', out, indent=2)}")
 
 
 if __name__ == "__main__":

@@ -27,7 +27,7 @@ Writes ``mingle/results/ctde_pilot.json``::
 
 from __future__ import annotations
 
-from compare import cli
+from mingle.judging import ACTIONS, cli
 
 BASE = [
     "+experiment=team_corridor",
@@ -62,7 +62,7 @@ def finish(results: dict, plots) -> None:
             means = [
                 sum(s["evaluation"][m]["success_rate"] for s in arm["seeds"]) / len(arm["seeds"])
                 for arm in (a, b)
-                for m in ("sampled", "mode")
+                for m in ACTIONS
             ]
             gaps[c] = ((means[0] - means[2]) + (means[1] - means[3])) / 2
     results["mappo_minus_ippo"] = gaps
@@ -72,12 +72,5 @@ def finish(results: dict, plots) -> None:
 
 
 if __name__ == "__main__":
-    cli(
-        "ctde_pilot",
-        ARMS,
-        compare=("blind_mappo", "blind_ippo"),
-        seeds=2,
-        frames=900_000,
-        description=__doc__.splitlines()[0],
-        finish=finish,
-    )
+    pair = ("blind_mappo", "blind_ippo")
+    cli("ctde_pilot", ARMS, compare=pair, seeds=2, frames=900_000, description=__doc__.splitlines()[0], finish=finish)

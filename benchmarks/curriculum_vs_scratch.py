@@ -20,7 +20,7 @@ seeds could detect) and ``benchmarks/results/curriculum_vs_scratch.png``. A run 
 
 from __future__ import annotations
 
-from compare import cli
+from mingle.judging import cli
 
 LAST_STAGE = ["env.layout=doors_clutter", "env.n_agents=4", "+env.n_obstacles=2"]
 ARMS = {

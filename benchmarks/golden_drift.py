@@ -8,12 +8,12 @@ CPU to see what its rounding does. One torch thread, CPU. Writes ``mingle/result
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 import torch
-from compare import RESULTS, git_commit, machine
+
+from mingle.judging import provenance, write_results
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
@@ -38,17 +38,12 @@ def main() -> None:
         teams[name] = gaps(now, recorded[name])
         print(name, teams[name])
     out = {
-        "command": "python benchmarks/golden_drift.py",
-        "commit": git_commit(),
-        "machine": machine(),
-        "threads": 1,
+        **provenance("python benchmarks/golden_drift.py"),
         "recorded_on": RECORDED_ON,
         "teams": teams,
         "max": {k: max(t[k] for t in teams.values()) for k in next(iter(teams.values()))},
     }
-    path = Path(RESULTS) / "golden_drift.json"
-    path.write_text(json.dumps(out, indent=1) + "\n")
-    print(f"wrote {path}")
+    print(f"wrote {write_results('golden_drift', out)}")
 
 
 if __name__ == "__main__":

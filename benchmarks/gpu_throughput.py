@@ -16,36 +16,11 @@ measures the CPU alone and says so in the file (``gpu``: null). Time it alone. W
 from __future__ import annotations
 
 import argparse
-import json
-import tempfile
-from pathlib import Path
 
 import torch
-from compare import RESULTS, command_line, git_commit, machine
 
-import mingle
-
-
-def measure(device: str, num_envs: int, steps: int, minibatch: int) -> dict[str, float]:
-    """The second iteration's collection and update frames/s of a two-iteration run."""
-    batch = num_envs * steps
-    with tempfile.TemporaryDirectory() as tmp:
-        cfg = mingle.config(
-            [
-                f"device={device}",
-                f"env.num_envs={num_envs}",
-                f"train.frames_per_batch={batch}",
-                f"train.frames={2 * batch}",
-                f"train.minibatch_size={min(minibatch, batch)}",
-                f"log.dir={tmp}",
-                "log.name=run",
-                "log.gif=false",
-                "log.progress=false",
-                "log.tensorboard=false",
-            ]
-        )
-        last = mingle.train(cfg).history[-1]
-    return {"collect_fps": float(last["collect_fps"]), "train_fps": float(last["train_fps"])}
+from mingle.judging import command_line, provenance, results_folder, write_results
+from mingle.judging.speed import training_fps
 
 
 def main() -> None:
@@ -54,7 +29,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=50, help="steps per environment and batch")
     parser.add_argument("--minibatch", type=int, default=6000)
     parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--out", default=str(Path(RESULTS) / "gpu_throughput.json"))
+    parser.add_argument("--out", default=str(results_folder() / "gpu_throughput.json"))
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     gpu = torch.cuda.get_device_name(0) if torch.cuda.is_available() else None
@@ -64,22 +39,19 @@ def main() -> None:
     rows = []
     for n in args.num_envs:
         for device in devices:
-            row = {"device": device, "num_envs": n, **measure(device, n, args.steps, args.minibatch)}
+            row = {"device": device, "num_envs": n, **training_fps(device, n, args.steps, args.minibatch)}
             rows.append(row)
             print(
                 f"{device:<5} {n:>5} environments: collect {row['collect_fps']:>9,.0f} frames/s, "
                 f"update {row['train_fps']:>9,.0f} frames/s"
             )
     record = {
-        "command": command_line("benchmarks/gpu_throughput.py"),
-        "commit": git_commit(),
-        "machine": machine(),
+        **provenance(command_line("benchmarks/gpu_throughput.py")),
         "gpu": gpu,
         "settings": {k: v for k, v in vars(args).items() if k != "out"},
         "rows": rows,
     }
-    Path(args.out).write_text(json.dumps(record, indent=1) + "\n")
-    print(f"wrote {args.out}")
+    print(f"wrote {write_results(args.out, record)}")
 
 
 if __name__ == "__main__":

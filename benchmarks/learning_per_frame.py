@@ -24,7 +24,7 @@ Writes ``mingle/results/learning_per_frame.json``::
 
 from __future__ import annotations
 
-from compare import cli
+from mingle.judging import cli
 
 
 def setting(batch: int, epochs: int, minibatch: int, lmbda: float = 0.95) -> list[str]:
@@ -70,12 +70,5 @@ def finish(results: dict, plots) -> None:
 
 
 if __name__ == "__main__":
-    cli(
-        "learning_per_frame",
-        ARMS,
-        compare=("mb_1500", "default"),
-        seeds=1,
-        frames=3_000_000,
-        description=__doc__.splitlines()[0],
-        finish=finish,
-    )
+    pair, about = ("mb_1500", "default"), __doc__.splitlines()[0]
+    cli("learning_per_frame", ARMS, compare=pair, seeds=1, frames=3_000_000, description=about, finish=finish)

@@ -9,7 +9,7 @@ equal: networks, PPO settings, 100 environments x 300 steps per batch, the frame
 Each seed's final policy is evaluated on 500 episodes with seeds from 10,000 (sampled actions
 and the mode); ``mingle/results/mappo_vs_ippo.json`` gets the per-seed values, each arm's
 mean with its t-interval over seeds, and MAPPO minus IPPO with Welch's interval and the
-difference that the seeds can detect (``benchmarks/compare.py``); the plot goes to
+difference that the seeds can detect (``mingle.judging.run_comparison``); the plot goes to
 ``benchmarks/results/mappo_vs_ippo.png``. A run takes about 4 minutes on 2 CPU cores; runs go
 to ``runs/mappo_vs_ippo/<arm>/seed<s>``, and a rerun reuses the finished ones.
 
@@ -20,7 +20,7 @@ to ``runs/mappo_vs_ippo/<arm>/seed<s>``, and a rerun reuses the finished ones.
 
 from __future__ import annotations
 
-from compare import cli
+from mingle.judging import cli
 
 COMMON = ["+experiment=team_corridor"]
 ARMS = {"mappo": ["algo=mappo", *COMMON], "ippo": ["algo=ippo", *COMMON]}

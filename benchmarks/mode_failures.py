@@ -1,19 +1,7 @@
 """Why a policy's mode fails where its samples succeed: each failed episode, by the mode, sorted
-into a kind from what the robots saw and did over its last 3 s (issue 30's diagnosis).
-
-A robot *left out* is off its goal when the episode ends. Over the last ``WINDOW_S`` seconds:
-- it is *in a standoff* when another robot stays closer than ``NEAR_M`` (centre to centre, by
-  its own observation ``neighbour_offset``), and *faces* it when that robot also stays ahead of
-  it (within ``AHEAD_RAD`` of its heading);
-- it *idles alone* when it stays idle (neither driving nor turning, the world's ``idle`` flag)
-  and no robot is that close.
-An episode is ``face_to_face`` when at least two robots are left out facing a neighbour (two
-mirrored robots in a doorway); else ``pair_standoff`` when at least two are left out in a
-standoff; else ``held_by_parked`` when a left-out robot is in a standoff while every other robot
-is on its goal (so the robot it keeps clear of has parked on or by its goal, in its way); else
-``lone_idler`` when one is left out idling alone; else ``other`` (still driving, stopped by a
-wall). The same unseen episodes are classified with sampled actions for comparison.
-Writes ``mingle/results/mode_failures.json``::
+into a kind from what the robots saw and did over its last seconds (issue 30's diagnosis; the
+kinds are defined in ``mingle/judging/failures.py``). The same unseen episodes are classified
+with sampled actions for comparison. Writes ``mingle/results/mode_failures.json``::
 
     python benchmarks/mode_failures.py runs/learning_per_frame/default/seed100/checkpoints/final.pt
 """
@@ -21,49 +9,13 @@ Writes ``mingle/results/mode_failures.json``::
 from __future__ import annotations
 
 import argparse
-import json
-from pathlib import Path
 
 import torch
-from compare import RESULTS, git_commit, machine
 
 import mingle
+from mingle.judging import ACTIONS, EVAL_SEED, provenance, write_results
+from mingle.judging.failures import AHEAD_RAD, NEAR_M, WINDOW_S, classify, tally
 from mingle.training.evaluation import rollout_episodes
-from mingle.training.ppo import EVAL_SEED
-
-WINDOW_S, NEAR_M, AHEAD_RAD = 3.0, 0.45, 0.8
-KINDS = ("face_to_face", "pair_standoff", "held_by_parked", "lone_idler", "other")
-
-
-def classify(rollout, layout: dict[str, slice], dt: float) -> dict[str, torch.Tensor]:
-    """Per episode [B]: failed (bool) and its kind (index into ``KINDS``, -1 for a success)."""
-    info = rollout["next", "agents", "info"]
-    obs = rollout["next", "agents", "observation"]  # [B, T, N, obs]
-    w = max(1, round(WINDOW_S / dt))
-    tail = slice(obs.shape[1] - w, obs.shape[1])
-    left_out = ~info["on_goal"][:, -1].squeeze(-1).bool()  # [B, N]
-    offset = obs[:, tail, :, layout["neighbour_offset"]]  # [B, w, N, 2] body frame (m)
-    seen = obs[:, tail, :, layout["neighbour_seen"]].squeeze(-1) > 0.5
-    near = seen & (offset.norm(dim=-1) < NEAR_M)
-    ahead = near & (torch.atan2(offset[..., 1], offset[..., 0]).abs() < AHEAD_RAD)
-    facing = ahead.all(1) & left_out  # [B, N]
-    standoff = near.all(1) & left_out
-    idle = info["idle"][:, tail].squeeze(-1).bool().all(1)
-    idler = idle & ~near.any(1) & left_out
-    failed = ~info["success"][:, -1, 0].squeeze(-1).bool()
-    kind = torch.full(failed.shape, KINDS.index("other"), dtype=torch.long)
-    # the most specific kind wins: assigned from the least to the most specific
-    kind[idler.any(-1)] = KINDS.index("lone_idler")
-    kind[standoff.any(-1) & (left_out.sum(-1) == 1)] = KINDS.index("held_by_parked")
-    kind[standoff.sum(-1) >= 2] = KINDS.index("pair_standoff")
-    kind[facing.sum(-1) >= 2] = KINDS.index("face_to_face")
-    return {"failed": failed, "kind": torch.where(failed, kind, torch.full_like(kind, -1))}
-
-
-def tally(out: dict[str, torch.Tensor]) -> dict:
-    failed = int(out["failed"].sum())
-    counts = {k: int((out["kind"] == i).sum()) for i, k in enumerate(KINDS)}
-    return {"episodes": len(out["failed"]), "failed": failed, "kinds": counts}
 
 
 def main() -> None:
@@ -80,20 +32,18 @@ def main() -> None:
     policy = mingle.load_policy(args.checkpoint, env=env)
     scenario = mingle.scenario_of(env)
     result = {
-        "command": "python benchmarks/mode_failures.py "
-        + f"{args.checkpoint} --episodes {args.episodes} --eval-seed {args.eval_seed} --threads {args.threads}"
-        + (f" --tag {args.tag}" if args.tag else ""),
-        "commit": git_commit(),
-        "machine": machine(),
+        **provenance(
+            "python benchmarks/mode_failures.py "
+            + f"{args.checkpoint} --episodes {args.episodes} --eval-seed {args.eval_seed} --threads {args.threads}"
+            + (f" --tag {args.tag}" if args.tag else "")
+        ),
         "rule": {"window_s": WINDOW_S, "near_m": NEAR_M, "ahead_rad": AHEAD_RAD},
     }
-    for actions, deterministic in (("mode", True), ("sampled", False)):
-        r = rollout_episodes(policy, env, args.episodes, args.eval_seed, deterministic=deterministic)
+    for actions in ("mode", "sampled"):
+        r = rollout_episodes(policy, env, args.episodes, args.eval_seed, deterministic=ACTIONS[actions])
         result[actions] = tally(classify(r, scenario.observation_layout(), scenario.cfg.dt))
         print(actions, result[actions])
-    name = f"mode_failures{'_' + args.tag if args.tag else ''}.json"
-    (Path(RESULTS) / name).write_text(json.dumps(result, indent=1) + "\n")
-    print(f"wrote {Path(RESULTS) / name}")
+    print(f"wrote {write_results('mode_failures' + ('_' + args.tag if args.tag else ''), result)}")
 
 
 if __name__ == "__main__":

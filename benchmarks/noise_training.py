@@ -5,11 +5,11 @@ Two robots cross the ``pillars`` arena of chapter 9 (``mingle/configs/layouts/pi
 every pillar contact is the policy's own. The ``clean`` arm trains on exact scans, the
 ``noisy`` arm with Gaussian range noise (0.05 m) and one beam in five dropped (reading
 3.5 m); everything else is equal. Each seed's
-final policy is then judged twice on the same 500 unseen episodes (seeds from 10,000),
+final policy is then judged twice on the same 500 unseen episodes (seeds from ``EVAL_SEED``, 10,000),
 sensed clean and sensed noisy, with sampled actions and with the mode.
 
 ``mingle/results/noise_training.json`` holds, besides the usual per-seed evaluations and
-intervals (``benchmarks/compare.py``, judged with clean sensing):
+intervals (``mingle.judging.run_comparison``, judged with clean sensing):
 
 - ``sensed_noisy``: the same for noisy sensing, with the noisy-trained minus the clean-trained
   arm under noisy sensing (Welch's interval over seeds, and the difference the seeds can detect);
@@ -25,14 +25,11 @@ The 2 x 2 plot goes to ``benchmarks/results/noise_training_grid.png``.
 from __future__ import annotations
 
 import argparse
-import statistics
-import tempfile
 from pathlib import Path
 
-from compare import ACTIONS, cli, compare_arms, run_comparison, summarize_arm
-
-import mingle
-from mingle.training.comparison import plot_sensing_grid
+from mingle.judging import ACTIONS, METRICS, cli, plot_sensing_grid
+from mingle.judging.comparison import paired_differences
+from mingle.judging.harness import judge_again
 
 NOISY = ["env.lidar_noise_std=0.05", "env.lidar_dropout=0.2"]
 COMMON = [
@@ -47,27 +44,13 @@ COMMON = [
 ]
 ARMS = {"clean": COMMON, "noisy": [*COMMON, *NOISY]}
 # Paired per seed: episode-level rates and the contact count the chapter reads.
-COST_METRICS = ("success_rate", "collision_free_rate", "collisions_agent_obstacle")
+COST_METRICS = (*METRICS, "collisions_agent_obstacle")
 
 
 def sensing_cost(records_clean: list[dict], records_noisy: list[dict]) -> dict:
     """Per way of acting and metric: the per-seed differences "sensed noisy minus sensed
     clean" of one arm, their mean and t-interval over seeds."""
-    out: dict = {}
-    for actions in ACTIONS:
-        out[actions] = {}
-        for metric in COST_METRICS:
-            diffs = [
-                n["evaluation"][actions][metric] - c["evaluation"][actions][metric]
-                for c, n in zip(records_clean, records_noisy, strict=True)
-            ]
-            t = mingle.t_interval(diffs) if len(diffs) >= 2 else None
-            out[actions][metric] = {
-                "per_seed": diffs,
-                "mean": statistics.fmean(diffs),
-                "t_interval": [t.low, t.high] if t else None,
-            }
-    return out
+    return paired_differences(records_clean, records_noisy, COST_METRICS)
 
 
 def runs_folder() -> str:
@@ -77,35 +60,11 @@ def runs_folder() -> str:
     return parser.parse_known_args()[0].runs
 
 
-def judge_sensed_noisy(results: dict, plots: Path) -> None:
+def judge(results: dict, plots: Path) -> None:
     """The same runs judged again with noisy sensing, what noise costs each arm, and the 2 x 2 plot."""
-    seeds = [r["seed"] for r in results["arms"]["clean"]["seeds"]]
-    with tempfile.TemporaryDirectory() as scratch:
-        noisy = run_comparison(
-            "noise_training",
-            ARMS,
-            seeds,
-            results["frames_per_run"],
-            episodes=results["episodes"],
-            eval_seed=results["eval_seed"],
-            compare=("noisy", "clean"),
-            eval_only=True,
-            runs=runs_folder(),
-            results_dir=scratch,
-            plots_dir=scratch,
-            judge_in=[*COMMON, *NOISY],
-        )
-    results["sensed_noisy"] = {
-        "judged_in": noisy["judged_in"],
-        "arms": {
-            a: {"seeds": d["seeds"], "summary": summarize_arm(d["seeds"], results["episodes"])}
-            for a, d in noisy["arms"].items()
-        },
-        "comparison": compare_arms("noisy", noisy["arms"]["noisy"]["seeds"], "clean", noisy["arms"]["clean"]["seeds"]),
-    }
-    results["sensing_cost"] = {
-        arm: sensing_cost(results["arms"][arm]["seeds"], noisy["arms"][arm]["seeds"]) for arm in ARMS
-    }
+    noisy = judge_again("noise_training", ARMS, results, [*COMMON, *NOISY], runs_folder(), ("noisy", "clean"))
+    results["sensed_noisy"] = noisy
+    results["sensing_cost"] = {a: sensing_cost(results["arms"][a]["seeds"], noisy["arms"][a]["seeds"]) for a in ARMS}
     plot_sensing_grid(results, path=plots / "noise_training_grid.png")
     for actions in ACTIONS:
         print(f"sensed noisy, {actions}: {results['sensed_noisy']['comparison'][actions]['statement']}")
@@ -115,13 +74,5 @@ def judge_sensed_noisy(results: dict, plots: Path) -> None:
 
 
 if __name__ == "__main__":
-    cli(
-        "noise_training",
-        ARMS,
-        compare=("noisy", "clean"),
-        seeds=5,
-        frames=600_000,
-        description=__doc__.splitlines()[0],
-        judge_in=COMMON,
-        finish=judge_sensed_noisy,
-    )
+    about, pair = __doc__.splitlines()[0], ("noisy", "clean")
+    cli("noise_training", ARMS, compare=pair, seeds=5, frames=600_000, description=about, judge_in=COMMON, finish=judge)

@@ -19,23 +19,15 @@ then the difference and a parity verdict (on the means when there are several se
 
     PYTHONPATH=. python benchmarks/parity_navigation.py --plot /tmp/parity.png
     PYTHONPATH=. python benchmarks/parity_navigation.py --seeds 3 --iters 5
-
-On a machine busy with other jobs, ``--threads 1`` avoids oversubscribing the cores: there
-PyTorch's thread pool can make every gradient step several times slower.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import statistics
-import tempfile
 import time
-from dataclasses import dataclass
-from pathlib import Path
+from functools import partial
 
 import torch
-from compare import command_line, git_commit, machine
 from tensordict.nn import NormalParamExtractor, TensorDictModule
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, ReplayBuffer, SamplerWithoutReplacement
@@ -44,47 +36,14 @@ from torchrl.envs.libs.vmas import VmasEnv
 from torchrl.modules import MultiAgentMLP, ProbabilisticActor, TanhNormal
 from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
-import mingle
-
-RESULTS = Path(__file__).resolve().parents[1] / "mingle" / "results" / "parity_navigation.json"
+from mingle.judging import command_line, results_folder, write_results
+from mingle.judging.parity import Run, helpers, plot, report
 
 # The tutorial's hyperparameters.
-FRAMES_PER_BATCH = 6_000
-NUM_EPOCHS = 30
-MINIBATCH_SIZE = 400
-LR = 3e-4
-MAX_GRAD_NORM = 1.0
-CLIP_EPSILON = 0.2
-GAMMA = 0.99
-LMBDA = 0.9
-ENTROPY_COEFF = 1e-4
-MAX_STEPS = 100
+FRAMES_PER_BATCH, NUM_EPOCHS, MINIBATCH_SIZE, LR, MAX_GRAD_NORM = 6_000, 30, 400, 3e-4, 1.0
+CLIP_EPSILON, GAMMA, LMBDA, ENTROPY_COEFF = 0.2, 0.99, 0.9, 1e-4
+MAX_STEPS, N_AGENTS = 100, 3
 NUM_ENVS = FRAMES_PER_BATCH // MAX_STEPS  # 60
-N_AGENTS = 3
-
-
-@dataclass
-class Run:
-    """One training: the reward curve (one value per iteration) and its cost."""
-
-    name: str
-    seed: int
-    rewards: list[float]
-    frames: int
-    seconds: float  # the whole call
-    loop_seconds: float  # the training loop alone (collection and updates)
-
-    @property
-    def final(self) -> float:
-        return self.rewards[-1]
-
-    @property
-    def best(self) -> float:
-        return max(self.rewards)
-
-    def columns(self) -> tuple[float, float, float, float, float]:
-        """Final reward, best reward, wall time, frames per second, loop time."""
-        return self.final, self.best, self.seconds, self.frames / self.seconds, self.loop_seconds
 
 
 def reference(seed: int, iters: int, device: str) -> Run:
@@ -197,121 +156,31 @@ def reference(seed: int, iters: int, device: str) -> Run:
     return Run("reference", seed, rewards, frames, time.perf_counter() - start, loop_seconds)
 
 
-def helpers(seed: int, iters: int, device: str) -> Run:
-    """``mingle.train`` with the kit's ``tutorial`` experiment."""
-    with tempfile.TemporaryDirectory(prefix="mingle-parity-") as log_dir:
-        cfg = mingle.config(
-            [
-                "+experiment=tutorial",
-                f"seed={seed}",
-                f"device={device}",
-                f"train.frames={FRAMES_PER_BATCH * iters}",
-                f"log.dir={log_dir}",
-                "log.progress=false",
-                "log.gif=false",
-                "log.tensorboard=false",
-            ]
-        )
-        start = time.perf_counter()
-        result = mingle.train(cfg)
-        seconds = time.perf_counter() - start
-    rewards, last = [h["mean_episode_reward"] for h in result.history], result.history[-1]
-    return Run("helpers", seed, rewards, last["frames"], seconds, last["seconds"])
-
-
-def print_table(runs: list[Run]) -> None:
-    def row(name: str, seed: object, final: float, best: float, seconds: float, fps: float, loop: float) -> None:
-        print(f"{name:<10} {seed!s:>5} {final:>13.3f} {best:>8.3f} {seconds:>9.1f} {fps:>9.0f} {loop:>9.1f}")
-
-    print(f"{'run':<10} {'seed':>5} {'final reward':>13} {'best':>8} {'wall (s)':>9} {'frames/s':>9} {'loop (s)':>9}")
-    for r in runs:
-        row(r.name, r.seed, *r.columns())
-    if len({r.seed for r in runs}) > 1:
-        for name in ("reference", "helpers"):
-            columns = zip(*(r.columns() for r in runs if r.name == name), strict=True)
-            row(name, "mean", *(statistics.mean(c) for c in columns))
-
-
-def plot(runs: list[Run], path: str) -> None:
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(6, 4), dpi=100)
-    ax = fig.add_subplot()
-    colours = {"reference": "tab:gray", "helpers": "tab:blue"}
-    for r in runs:
-        label = f"{r.name} (seed {r.seed})"
-        ax.plot(range(1, len(r.rewards) + 1), r.rewards, marker="o", color=colours[r.name], alpha=0.8, label=label)
-    ax.set_xlabel("training iteration (6,000 frames)")
-    ax.set_ylabel("mean episode reward")
-    ax.set_title("VMAS navigation, 3 agents: TorchRL tutorial vs mingle helpers", fontsize=10)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seed", type=int, default=0, help="the seed of a single-seed comparison")
     parser.add_argument("--seeds", type=int, default=1, help="N > 1: repeat over seeds 0..N-1")
     parser.add_argument("--iters", type=int, default=10, help="training iterations of 6,000 frames")
-    parser.add_argument("--threads", type=int, default=2, help="torch.set_num_threads")
+    parser.add_argument("--threads", type=int, default=2, help="torch threads (1 on a busy machine)")
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--plot", default=None, metavar="PATH", help="write both reward curves to this PNG")
-    parser.add_argument("--out", default=str(RESULTS), help="where the JSON goes")
+    parser.add_argument("--out", default=str(results_folder() / "parity_navigation.json"))
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     seeds = list(range(args.seeds)) if args.seeds > 1 else [args.seed]
-
-    print(
-        f"VMAS navigation, {N_AGENTS} agents, {args.iters} iterations x {FRAMES_PER_BATCH} frames, "
-        f"seeds {seeds}, {args.threads} threads, {args.device}"
-    )
+    print(f"VMAS navigation, {N_AGENTS} agents, {args.iters} x {FRAMES_PER_BATCH} frames, seeds {seeds}, {args.device}")
     runs: list[Run] = []
     for seed in seeds:
-        for train in (reference, helpers):
-            run = train(seed, args.iters, args.device)
-            runs.append(run)
+        for train in (reference, partial(helpers, frames_per_batch=FRAMES_PER_BATCH)):
+            runs.append(run := train(seed, args.iters, args.device))
             curve = " ".join(f"{x:.2f}" for x in run.rewards)
             print(f"  {run.name:<9} seed {seed}: {run.seconds:6.1f} s, reward per iteration: {curve}", flush=True)
-
-    print()
-    print_table(runs)
-    ref = [r for r in runs if r.name == "reference"]
-    mine = [r for r in runs if r.name == "helpers"]
-    ref_final, mine_final = statistics.mean(r.final for r in ref), statistics.mean(r.final for r in mine)
-    ratio = statistics.mean(r.seconds for r in mine) / statistics.mean(r.seconds for r in ref)
-    mean = "mean " if len(seeds) > 1 else ""
-    print(f"\n{mean}final reward, helpers - reference: {mine_final - ref_final:+.3f}")
-    if len(seeds) > 1:
-        per_seed = ", ".join(f"seed {a.seed}: {b.final - a.final:+.3f}" for a, b in zip(ref, mine, strict=True))
-        print(f"per seed: {per_seed}")
-    print(f"wall time, helpers / reference: {ratio:.2f}")
-    print("PARITY: helpers >= reference" if mine_final >= ref_final else "PARITY NOT REACHED")
+    settings = {k: v for k, v in vars(args).items() if k not in ("out", "plot")}
+    record = report(runs, settings, command_line("benchmarks/parity_navigation.py"))
     if args.plot:
         plot(runs, args.plot)
         print(f"reward curves: {args.plot}")
-    record = {
-        "command": command_line("benchmarks/parity_navigation.py"),
-        "commit": git_commit(),
-        "machine": machine(),
-        "settings": {k: v for k, v in vars(args).items() if k not in ("out", "plot")},
-        "runs": [
-            {
-                "name": r.name,
-                "seed": r.seed,
-                "final": r.final,
-                "best": max(r.rewards),
-                "wall_s": r.seconds,
-                "rewards": r.rewards,
-            }
-            for r in runs
-        ],
-        "difference": mine_final - ref_final,
-        "wall_ratio": ratio,
-    }
-    Path(args.out).write_text(json.dumps(record, indent=1) + "\n")
-    print(f"wrote {args.out}")
+    print(f"wrote {write_results(args.out, record)}")
 
 
 if __name__ == "__main__":

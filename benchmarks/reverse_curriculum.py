@@ -18,7 +18,7 @@ then the chosen schedule on 5 fresh seeds, into ``reverse_curriculum.json``::
 
 from __future__ import annotations
 
-from compare import cli
+from mingle.judging import cli
 
 BASE = [
     "env.layout=corridor",

@@ -10,7 +10,7 @@
 Everything else is shared and left at the kit's defaults: 2 robots, MAPPO, 100 environments
 x 300 steps per batch, the time limit as truncation with a bootstrapped value. Each seed's
 final policy is judged on 500 episodes with seeds from 10,000, sampled and by the mode
-(``benchmarks/compare.py``); ``mingle/results/shaping_corridor.json`` gets the per-seed values,
+(``mingle.judging.run_comparison``); ``mingle/results/shaping_corridor.json`` gets the per-seed values,
 each arm's mean with its t-interval, shaped minus sparse with Welch's interval and the
 difference the seeds can detect, the same for potential minus shaped (``"potential_comparison"``:
 what ``distance`` and ``time`` add to ``progress``), and each run's training curve; the plot goes to
@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from compare import cli, compare_arms
+from mingle.judging import ACTIONS, cli, compare_arms
 
 COMMON = [
     "env.layout=corridor",
@@ -48,7 +48,7 @@ def potential_comparison(results: dict, plots: Path) -> None:
     if {"potential", "shaped"} <= set(results["arms"]):
         potential, shaped = results["arms"]["potential"]["seeds"], results["arms"]["shaped"]["seeds"]
         results["potential_comparison"] = compare_arms("potential", potential, "shaped", shaped)
-        for actions in ("sampled", "mode"):
+        for actions in ACTIONS:
             print(f"{actions}: {results['potential_comparison'][actions]['statement']}")
 
 

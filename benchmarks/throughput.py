@@ -15,41 +15,12 @@ job on the cores lowers every figure, the ratios less.
 from __future__ import annotations
 
 import argparse
-import json
-import time
-from pathlib import Path
 
 import torch
-import vmas
-from compare import command_line, git_commit, machine
 
 import mingle
-
-RESULTS = Path(__file__).resolve().parents[1] / "mingle" / "results" / "throughput.json"
-
-
-def build(scenario, n_agents: int, num_envs: int, device: str, **kwargs):
-    env = vmas.make_env(
-        scenario=scenario,
-        num_envs=num_envs,
-        device=device,
-        continuous_actions=True,
-        seed=0,
-        n_agents=n_agents,
-        **kwargs,
-    )
-    env.reset()
-    return env
-
-
-def agent_steps_per_second(env, steps: int) -> float:
-    actions = [env.get_random_actions() for _ in range(8)]
-    for a in actions[:3]:  # warm-up
-        env.step(a)
-    start = time.perf_counter()
-    for k in range(steps):
-        env.step(actions[k % len(actions)])
-    return env.n_agents * env.num_envs * steps / (time.perf_counter() - start)
+from mingle.judging import command_line, provenance, results_folder, write_results
+from mingle.judging.speed import agent_steps_per_second, vmas_env
 
 
 def main() -> None:
@@ -61,14 +32,14 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--layouts", nargs="*", default=None)
-    parser.add_argument("--out", default=str(RESULTS), help="where the JSON goes")
+    parser.add_argument("--out", default=str(results_folder() / "throughput.json"), help="where the JSON goes")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
 
     layouts = args.layouts or mingle.list_layouts()
-    envs = {"navigation (VMAS)": build("navigation", args.n_agents, args.num_envs, args.device)}
+    envs = {"navigation (VMAS)": vmas_env("navigation", args.n_agents, args.num_envs, args.device)}
     for name in layouts:
-        envs[name] = build(mingle.MingleScenario(), args.n_agents, args.num_envs, args.device, layout=name)
+        envs[name] = vmas_env(mingle.MingleScenario(), args.n_agents, args.num_envs, args.device, layout=name)
     best = dict.fromkeys(envs, 0.0)
     for _ in range(args.rounds):
         for name, env in envs.items():
@@ -80,14 +51,11 @@ def main() -> None:
     for name, rate in best.items():
         print(f"{name:<20} {rate:>14,.0f} {rate / base:>13.2f}")
     record = {
-        "command": command_line("benchmarks/throughput.py"),
-        "commit": git_commit(),
-        "machine": machine(),
+        **provenance(command_line("benchmarks/throughput.py")),
         "settings": {k: v for k, v in vars(args).items() if k != "out"},
         "worlds": [{"world": n, "agent_steps_per_s": r, "ratio": r / base} for n, r in best.items()],
     }
-    Path(args.out).write_text(json.dumps(record, indent=1) + "\n")
-    print(f"wrote {args.out}")
+    print(f"wrote {write_results(args.out, record)}")
 
 
 if __name__ == "__main__":

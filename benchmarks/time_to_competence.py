@@ -24,8 +24,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from compare import cli, compare_arms
-
+from mingle.judging import cli, compare_arms
 from mingle.training.config import ORIGINAL_SIGNAL, UNTUNED
 
 ARMS = {"tuned": [], "fixed": list(UNTUNED), "original": [*UNTUNED, *ORIGINAL_SIGNAL]}

@@ -14,13 +14,13 @@ to ``mingle/pretrained/<name>.pt`` (plus its evaluation card ``<name>.json``).
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 from pathlib import Path
 
 import torch
 
 import mingle
+from mingle.judging import EVAL_SEED, evaluate_checkpoint, write_results
 
 PRETRAINED = Path(__file__).resolve().parents[1] / "mingle" / "pretrained"
 
@@ -29,7 +29,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("overrides", nargs="*", help="config overrides, e.g. train.frames=2000000")
     parser.add_argument("--episodes", type=int, default=200)
-    parser.add_argument("--eval-seed", type=int, default=10_000, help="first evaluation seed (training uses cfg.seed)")
+    parser.add_argument(
+        "--eval-seed", type=int, default=EVAL_SEED, help="first evaluation seed (training uses cfg.seed)"
+    )
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--name", default="doors-4")
     parser.add_argument("--ship", action="store_true", help="copy the checkpoint into mingle/pretrained/")
@@ -45,10 +47,8 @@ def main() -> None:
         result = mingle.train(mingle.config(["log.name=" + args.name, *args.overrides]))
         run_dir, checkpoint, history = result.run_dir, result.checkpoint, result.history
     kwargs = mingle.load_checkpoint(checkpoint)["env_kwargs"]
-    env = mingle.make_env(num_envs=100, seed=args.eval_seed, **kwargs)
-    policy = mingle.load_policy(checkpoint, env=env)
-    metrics = mingle.evaluate(policy, env, args.episodes, seed=args.eval_seed)
-    sampled = mingle.evaluate(policy, env, args.episodes, seed=args.eval_seed, deterministic=False)
+    judged = evaluate_checkpoint(checkpoint, args.episodes, args.eval_seed, world=kwargs, actions=("mode", "sampled"))
+    metrics, sampled = judged["mode"], judged["sampled"]
 
     saved = mingle.load_checkpoint(checkpoint)
     frames, seconds = saved["frames_total"], saved["seconds_total"]
@@ -67,11 +67,11 @@ def main() -> None:
         "evaluation": metrics,
         "evaluation_sampled": sampled,
     }
-    (run_dir / "evaluation.json").write_text(json.dumps(card, indent=2))
+    write_results(Path(run_dir) / "evaluation.json", card, indent=2)
     if args.ship:
         PRETRAINED.mkdir(exist_ok=True)
         shutil.copyfile(checkpoint, PRETRAINED / f"{args.name}.pt")
-        (PRETRAINED / f"{args.name}.json").write_text(json.dumps(card, indent=2))
+        write_results(PRETRAINED / f"{args.name}.json", card, indent=2)
         print(f"shipped as {PRETRAINED / (args.name + '.pt')}")
 
 

@@ -30,8 +30,7 @@ then run on 5 seeds (``time_to_competence.py``'s ``tuned`` arm, the same runs). 
 
 from __future__ import annotations
 
-from compare import cli
-
+from mingle.judging import cli
 from mingle.training.config import UNTUNED
 
 

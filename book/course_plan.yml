@@ -11,7 +11,9 @@ weeks:
   - lecture: "chapter 3: the Mingle world"
     lab: [ch3]
   - lecture: "chapter 4: MAPPO from parts"
-    lab: [ch4]
+    lab: [ch4-ex1, ch4-ex2, ch4-policy, ch4-ex3, ch4-critic, ch4-ex4, ch4-ex5, ch4-ex6, ch4-loss, ch4-buffer,
+          ch4-collector, ch4-learn]
+    homework_exercises: [ch4-value-loss, ch4-entropy, ch4-ex7, ch4-ex8, ch4-ex9]
   - lecture: "chapter 5: centralised training, decentralised execution"
     lab: [ch5]
     homework: "one longer run per student, different seeds, pooled next week"

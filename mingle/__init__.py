@@ -1,43 +1,30 @@
-"""Mingle: a teaching kit for cooperative multi-robot reinforcement learning."""
+"""Mingle: a teaching kit for cooperative multi-robot reinforcement learning.
 
-from . import exercises
+The front door: the world, the env, training and evaluation, rendering, the shipped teams.
+Statistics, comparisons and results files live in :mod:`mingle.judging`.
+"""
+
+from . import exercises, judging
 from .curriculum import Curriculum, Scheduler, Stage, rolling_success_rule
 from .env import GlobalState, make_env, make_world, scenario_of
 from .grading import grade
 from .policies import go_to_goal
 from .render import Renderer, render_frame, render_gallery, render_rollout
 from .training import (
-    Interval,
     TrainResult,
-    aggregate,
-    benchmark_results,
-    bootstrap_ci,
-    comparison_summary,
     config,
-    detectable_difference,
     evaluate,
     evaluate_episodes,
     export_policy,
-    find_runs,
-    frames_to_reach,
     list_pretrained,
     load_checkpoint,
     load_policy,
     make_actor,
     make_critic,
-    plot_aggregate,
-    plot_comparison,
-    plot_sensing_grid,
-    power,
-    read_run,
     resume,
-    seeds_per_arm,
-    t_critical,
-    t_interval,
     train,
-    welch_interval,
-    wilson_interval,
 )
+from .version import __version__ as __version__  # the release, in a module every layer may import
 from .world import (
     DEFAULT_REWARD_WEIGHTS,
     METRIC_KEYS,
@@ -55,39 +42,20 @@ from .world import (
     summarize,
 )
 
-__version__ = "0.3.0"
-
 __all__ = [
     "exercises",
+    "judging",
     "grade",
     "Curriculum",
     "Scheduler",
     "Stage",
     "rolling_success_rule",
     "TrainResult",
-    "aggregate",
-    "benchmark_results",
-    "comparison_summary",
-    "plot_comparison",
-    "plot_sensing_grid",
     "config",
     "evaluate",
     "evaluate_episodes",
     "episode_metrics",
-    "Interval",
-    "bootstrap_ci",
-    "detectable_difference",
-    "power",
-    "seeds_per_arm",
-    "t_critical",
-    "t_interval",
-    "welch_interval",
-    "wilson_interval",
     "export_policy",
-    "find_runs",
-    "frames_to_reach",
-    "plot_aggregate",
-    "read_run",
     "list_pretrained",
     "load_checkpoint",
     "load_policy",

@@ -22,29 +22,26 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import torch
 
+from .training.evaluation import EVAL_SEED  # the package is imported before this module anyway
+
 
 def _write_json(path: Path, data: dict) -> None:
     """Write atomically: a half-written summary never replaces a good one."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+    from .files import write_text
     from .training.evaluation import json_safe
 
-    with os.fdopen(fd, "w") as f:
-        json.dump(json_safe(data), f, indent=2)  # a NaN metric as null: strict JSON
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
+    write_text(path, json.dumps(json_safe(data), indent=2))  # a NaN metric as null: strict JSON
 
 
 def demo(args: argparse.Namespace) -> dict:
     from . import go_to_goal, make_env, render_rollout, summarize
+    from .adapter import kind_of
 
     torch.manual_seed(args.seed)
     env = make_env(layout=args.layout, n_agents=args.n_agents, num_envs=args.num_envs, seed=args.seed)
@@ -52,7 +49,7 @@ def demo(args: argparse.Namespace) -> dict:
     out = Path(args.out)
     gif = out / f"{args.layout}-{args.policy}.gif"
     rollout = render_rollout(env, policy=policy, steps=args.steps, path=gif)
-    metrics = summarize(rollout, dt=env.base_env._env.scenario.cfg.dt)
+    metrics = summarize(rollout, **kind_of(env).metric_options(env))  # the world's own thresholds
     summary = {"layout": args.layout, "n_agents": args.n_agents, "policy": args.policy, "seed": args.seed, **metrics}
     _write_json(out / "metrics.json", summary)
     width = max(len(k) for k in metrics)
@@ -90,7 +87,7 @@ def multirun(overrides: list[str]) -> None:
 
 
 def aggregate_command(args: argparse.Namespace) -> None:
-    from . import aggregate, find_runs, plot_aggregate
+    from .judging import aggregate, find_runs, plot_aggregate
 
     runs = find_runs(*args.folders)
     curves = aggregate(runs, by=args.by, metric=args.metric)
@@ -135,7 +132,8 @@ def train_command(args: argparse.Namespace) -> None:
 def evaluate_command(args: argparse.Namespace) -> dict:
     from omegaconf import OmegaConf
 
-    from . import evaluate, load_checkpoint, load_policy, make_env, render_rollout
+    from . import load_checkpoint, load_policy, make_env, render_rollout
+    from .training.evaluation import evaluate_checkpoint
 
     data = load_checkpoint(args.checkpoint)
     kwargs = dict(data["env_kwargs"])
@@ -146,16 +144,15 @@ def evaluate_command(args: argparse.Namespace) -> dict:
         if not key.startswith("env.") or not value:
             raise ValueError(f"overrides must look like env.<option>=<value>, got {item!r}")
         kwargs[key[4:]] = OmegaConf.from_dotlist([f"v={value}"]).v
-    num_envs = min(args.episodes, 100)
-    env = make_env(num_envs=num_envs, seed=args.seed, **kwargs)
-    policy = load_policy(args.checkpoint, env=env)
-    metrics = evaluate(policy, env, n_episodes=args.episodes, seed=args.seed, deterministic=not args.stochastic)
+    actions = "sampled" if args.stochastic else "mode"
+    metrics = evaluate_checkpoint(args.checkpoint, args.episodes, args.seed, world=kwargs, actions=(actions,))[actions]
     width = max(len(k) for k in metrics)
     print(f"{args.checkpoint} on {kwargs.get('layout')!r} with {kwargs.get('n_agents')} robots, seed {args.seed}")
     for key, value in metrics.items():
         print(f"  {key:<{width}}  {value:.3f}")
     if args.gif:
-        render_rollout(make_env(num_envs=1, seed=args.seed, **kwargs), policy=policy, path=args.gif, show_lidar=False)
+        env = make_env(num_envs=1, seed=args.seed, **kwargs)
+        render_rollout(env, policy=load_policy(args.checkpoint, env=env), path=args.gif, show_lidar=False)
         print(f"GIF: {args.gif}")
     if args.out:
         _write_json(Path(args.out), {"checkpoint": str(args.checkpoint), "env": kwargs, **metrics})
@@ -218,7 +215,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("checkpoint", help="a checkpoint file or a shipped name (see mingle.list_pretrained())")
     p.add_argument("overrides", nargs="*", help="world changes, e.g. env.layout=intersection env.lidar_noise_std=0.01")
     p.add_argument("--episodes", type=int, default=200)
-    p.add_argument("--seed", type=int, default=10_000, help="evaluation seeds start here (keep clear of training)")
+    p.add_argument("--seed", type=int, default=EVAL_SEED, help="evaluation seeds start here (keep clear of training)")
     p.add_argument("--gif", default="evaluation.gif", help="where to write a GIF of one episode ('' for none)")
     p.add_argument("--out", default="", help="also write the metrics as JSON here")
     p.add_argument("--stochastic", action="store_true", help="sample actions instead of taking the mode")

@@ -18,29 +18,13 @@ with a mean and a max over robots, so neither depends on how many robots there a
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Any
 
-from .world.config import WorldConfig
+from .world import config as world_config
 
-STAGE_OPTIONS = frozenset(
-    {
-        "layout",
-        "n_agents",
-        "n_obstacles",
-        "door_period",
-        "start_distance",
-        "door_open_fraction",
-        "goal_spacing",
-        "lidar_noise_std",
-        "lidar_dropout",
-        "max_steps",
-    }
-)
-# checked at import: a stage option is a world option, so it means what WorldConfig says
-_UNKNOWN_STAGE_OPTIONS = STAGE_OPTIONS - {f.name for f in fields(WorldConfig)}
-if _UNKNOWN_STAGE_OPTIONS:
-    raise ImportError(f"curriculum.STAGE_OPTIONS {sorted(_UNKNOWN_STAGE_OPTIONS)} are not WorldConfig fields")
+#: The world options a stage may change: those :class:`WorldConfig` declares with ``stage=True``.
+STAGE_OPTIONS = world_config.stage_options()
 
 
 @dataclass(frozen=True)
@@ -51,9 +35,10 @@ class Stage:
     env: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        unknown = sorted(set(self.env) - STAGE_OPTIONS)
+        allowed = world_config.stage_options()  # asked here: an option declared later counts too
+        unknown = sorted(set(self.env) - allowed)
         if unknown:
-            raise ValueError(f"stage {self.name!r}: unknown option(s) {unknown}; allowed: {sorted(STAGE_OPTIONS)}")
+            raise ValueError(f"stage {self.name!r}: unknown option(s) {unknown}; allowed: {sorted(allowed)}")
 
 
 @dataclass(frozen=True)

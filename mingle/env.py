@@ -8,7 +8,8 @@ from torchrl.data import Composite, Unbounded
 from torchrl.envs import EnvBase, StepCounter, Transform, TransformedEnv
 from torchrl.envs.libs.vmas import VmasEnv
 
-from .world.config import DEVICE, FLAG, NUM_ENVS_MAX, SEED, Rule, WorldConfig, count, device_error, optional
+from .world import config as world_config
+from .world.config import DEVICE, FLAG, NUM_ENVS_MAX, SEED, Rule, count, device_error, optional
 from .world.scenario import MingleScenario
 
 STATE_KEY = "state"
@@ -89,7 +90,9 @@ def make_env(
     (True, False)
     """
     check_arguments(num_envs=num_envs, seed=seed, device=device, horizon_as_terminal=horizon_as_terminal)
-    cfg = WorldConfig.from_kwargs({"layout": layout, "n_agents": n_agents, "max_steps": max_steps, **options})
+    # the one declaration of the world's options, looked up now: one declared since import counts too
+    options = {"layout": layout, "n_agents": n_agents, "max_steps": max_steps, **options}
+    cfg = world_config.WorldConfig.from_kwargs(options)
     base = VmasEnv(
         scenario=MingleScenario(),
         num_envs=num_envs,
@@ -129,10 +132,8 @@ def horizon_of(env: EnvBase) -> int | None:
 
 def scenario_of(env: EnvBase | object) -> MingleScenario:
     """The :class:`MingleScenario` inside a TorchRL env or a VMAS environment."""
-    inner = env
-    for attr in ("base_env", "_env"):
-        inner = getattr(inner, attr, inner)
-    scenario = getattr(inner, "scenario", None)
+    # TorchRL's wrappers hand an attribute they lack to what they wrap, down to VMAS's environment
+    scenario = getattr(getattr(env, "base_env", env), "scenario", None)
     if not isinstance(scenario, MingleScenario):
         raise ValueError(f"expected an environment of the Mingle world, got {type(env).__name__}")
     return scenario

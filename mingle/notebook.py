@@ -47,7 +47,7 @@ def versions() -> str:
     import torchrl
     import vmas
 
-    from . import __version__
+    from .version import __version__
 
     line = (
         f"torch {torch.__version__}, torchrl {torchrl.__version__}, tensordict {tensordict.__version__}, "

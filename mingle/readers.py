@@ -7,7 +7,7 @@ rewrites the Markdown cells into what the book shows, in plain Markdown (code ce
 touched, their tags and metadata included):
 
 * ``{result}`name:path:fmt``` -> the number, read from ``mingle/results`` as the book reads it
-  (:func:`mingle.training.sweeps.quote`);
+  (:func:`mingle.judging.quote`);
 * ``{glue:text}`name``` -> the stand-in :data:`GLUE_STAND_IN`: the value is computed by the
   chapter's own cells when the reader runs them, so no number could be right here (the
   book's cached run measured another machine's run);
@@ -360,7 +360,7 @@ def _explicit(content: str) -> tuple[str | None, str]:
 
 def _role(name: str, content: str, ctx: Context) -> str:
     if name == "result":
-        from mingle.training.sweeps import quote
+        from mingle.judging import quote
 
         return quote(content)
     if name.startswith("glue"):

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -28,6 +27,7 @@ from tensordict import TensorDictBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from .env import scenario_of
+from .files import atomic_path
 from .world.scenario import MingleScenario
 
 COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"]  # robot k
@@ -308,16 +308,9 @@ def _palette() -> Image.Image:
 
 
 def _save_gif(frames: list[np.ndarray], path: Path, fps: float) -> None:
-    """Write ``frames`` as a looping GIF, via a temporary file in the same folder (atomic ``os.replace``)."""
+    """Write ``frames`` as a looping GIF, via a temporary file in the same folder (:func:`mingle.files.atomic_path`)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     palette = _palette()
     images = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
-    fd, tmp = tempfile.mkstemp(suffix=".gif", dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_path(path, suffix=".gif") as tmp:
         images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=1000 / fps, loop=0)
-        os.chmod(tmp, 0o644)  # mkstemp makes the file private; a GIF is meant to be shared
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise

@@ -20,12 +20,19 @@ is always cut out. The prose solution of an unchecked (conceptual) exercise beco
 self-check answer: an HTML ``<details>`` toggle, closed by default, which Jupyter, JupyterLab
 and Colab all render, with the markdown body (maths included) inside. The instructor's switch
 ``answers="cut"`` cuts those too. A cell left empty is dropped.
+
+The students' edition of the book (``make book-student``) applies the same rules to the
+chapters as the book renders them (:func:`student_book_notebook`): the instructors' executed
+chapters, their MyST kept, each ``{solution}`` directive cut or turned into a folded
+"Self-check answer" admonition, solution cells stripped and emptied with the outputs of
+their check cells (which show the reference solution passing).
 """
 
 from __future__ import annotations
 
 import json
 import re
+from collections.abc import Mapping
 from pathlib import Path
 
 from mingle import readers
@@ -184,3 +191,98 @@ def write_student_copies(source_dir: str | Path, out_dir: str | Path, answers: s
         target.write_text(json.dumps(nb, indent=1, ensure_ascii=False) + "\n")
         written.append(target)
     return written
+
+
+# --- the students' edition of the book: the same rules on the chapters' MyST ------------------
+
+SELF_CHECK = "Self-check answer"
+# The students' notebooks in the repository, STUDENT_DIR/notebooks/NN_name.ipynb, what the students'
+# edition's launch buttons open (its ``repository.path_to_book``); ``make notebooks`` writes them.
+STUDENT_DIR = "student"
+
+
+def student_myst(text: str, checked: set[str], titles: Mapping[str, str], answers: str = "fold") -> str:
+    """MyST Markdown with each ``{solution}`` directive cut, or folded as a self-check answer.
+
+    A solution of an exercise in ``checked`` (answered in code), or any with ``answers="cut"``,
+    is removed; any other becomes an ``{admonition}`` "Self-check answer (Exercise 5.3)" with
+    ``:class: dropdown`` (closed on the page). ``titles`` maps an exercise label to its title
+    ("Exercise 5.3"). Code blocks are left alone; other directives are searched inside.
+    """
+    _check_answers(answers)
+    lines, out, i = text.split("\n"), [], 0
+    while i < len(lines):
+        m = readers._FENCE.match(lines[i])
+        if not m:
+            out.append(lines[i])
+            i += 1
+            continue
+        end = readers._close(lines, i, m["fence"])
+        block = lines[i : end + 1]
+        if end == len(lines):  # never closed: left as it is, as the book's parser would see it
+            out.extend(block)
+        elif m["name"] == "solution":
+            out.extend(_self_check(block, m, checked, titles, answers))
+        elif m["name"] and m["name"] not in readers._CODE_DIRECTIVES and len(block) > 1:
+            inner = student_myst("\n".join(block[1:-1]), checked, titles, answers)
+            out.extend([block[0], *inner.split("\n"), block[-1]] if inner else [block[0], block[-1]])
+        else:
+            out.extend(block)
+        i = end + 1
+    return "\n".join(out)
+
+
+def _self_check(block: list[str], m: re.Match, checked: set[str], titles: Mapping[str, str], answers: str) -> list[str]:
+    """What replaces one ``{solution}`` block: nothing, or a folded "Self-check answer" admonition."""
+    label = m["arg"].strip()
+    if answers == "cut" or label in checked:
+        return []
+    indent, fence = m["indent"], m["fence"]
+    _, body = readers._options([line.removeprefix(indent) for line in block[1:-1]])
+    what = titles.get(label.lower(), f"Exercise {label}" if label else "")
+    title = f"{SELF_CHECK} ({what})" if what else SELF_CHECK
+    head = [f"{indent}{fence}{{admonition}} {title}", f"{indent}:class: dropdown"]
+    return [*head, *((indent + line if line else line) for line in body), block[-1]]
+
+
+def checked_in_myst(nb: dict) -> set[str]:
+    """:func:`checked_exercises` of a notebook in MyST, read from its ``{exercise}`` directives
+    (nothing else of the Markdown is converted, so no number is looked up)."""
+    checked, current = set(), None
+    for cell in nb["cells"]:
+        source = _text(cell)
+        if cell["cell_type"] == "markdown":
+            for _, directive in readers._scan(source):
+                if directive is not None and directive[0] == "exercise":
+                    current = directive[1].get("label") or None
+        elif cell["cell_type"] == "code" and BEGIN in source and current is not None:
+            checked.add(current)
+    return checked
+
+
+def student_book_notebook(nb: dict, checked: set[str], titles: Mapping[str, str], answers: str = "fold") -> dict:
+    """A chapter as the students' edition shows it, from the instructors' executed notebook (MyST kept).
+
+    Markdown: :func:`student_myst`. A solution cell: its code stripped (:func:`strip_code`),
+    unfolded, without outputs; the code cell after it (the check) without outputs too, since
+    they show the reference solution passing where a student's run reports its own result.
+    """
+    cells, after_solution = [], False
+    for cell in nb["cells"]:
+        source = _text(cell)
+        if cell["cell_type"] == "markdown":
+            source = student_myst(source, checked, titles, answers)
+            source = re.sub(r"\n{3,}", "\n\n", source).strip("\n")
+            if not source.strip():
+                continue
+            cell = {**cell, "source": source}
+        elif cell["cell_type"] == "code":
+            solution = BEGIN in source
+            if solution:
+                cell = {**cell, "source": strip_code(source), "metadata": _unfolded(cell.get("metadata", {}))}
+            if solution or after_solution:
+                cell = {**cell, "outputs": [], "execution_count": None}
+            after_solution = solution
+        cells.append(cell)
+    metadata = {k: v for k, v in nb.get("metadata", {}).items() if k not in ("jupytext", "source_map")}
+    return {**nb, "metadata": metadata, "cells": cells}

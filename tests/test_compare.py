@@ -1,4 +1,4 @@
-"""The comparison harness (benchmarks/compare.py) end to end on a tiny budget: training,
+"""The comparison harness (mingle.judging.harness) end to end on a tiny budget: training,
 reuse of finished seeds, evaluation, the results file, its summaries and the command line."""
 
 import csv
@@ -9,19 +9,17 @@ import shlex
 import shutil
 import statistics
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import torch
 
 import mingle
+from mingle.judging import harness
+from mingle.judging import results as provenance
+from mingle.training.evaluation import json_safe
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
-_spec = importlib.util.spec_from_file_location("compare", BENCHMARKS / "compare.py")
-compare = importlib.util.module_from_spec(_spec)
-sys.modules["compare"] = compare  # as the benchmark scripts import it
-_spec.loader.exec_module(compare)
 
 # one robot in the open world with a wide goal: successes vary between seeds even untrained
 TINY = [
@@ -66,7 +64,7 @@ def first(tmp_path_factory):
     root = tmp_path_factory.mktemp("compare")
     counter = Counter(mingle.train)
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(mingle, "train", counter)
+        mp.setattr(harness, "train", counter)
         results = run(root)
     return root, results, counter.runs
 
@@ -74,7 +72,7 @@ def first(tmp_path_factory):
 def run(root: Path, **kwargs) -> dict:
     args = {"episodes": EPISODES, "compare": ("mappo", "ippo"), "runs": root / "runs", "command": "python x.py"}
     args |= {"threads": 1, "results_dir": root / "results", "plots_dir": root / "plots", **kwargs}
-    return compare.run_comparison("tiny", ARMS, 2, FRAMES, **args)
+    return harness.run_comparison("tiny", ARMS, 2, FRAMES, **args)
 
 
 def no_nan(token: str):
@@ -139,7 +137,7 @@ def test_judge_in_evaluates_every_policy_in_the_world_it_names(first, tmp_path):
     checkpoint = root / "runs" / "tiny" / "mappo" / "seed0" / "checkpoints" / "final.pt"
     env = mingle.make_env(num_envs=EPISODES, seed=10_000, **world)
     expected = mingle.evaluate(mingle.load_policy(checkpoint, env=env), env, EPISODES, seed=10_000, deterministic=True)
-    expected = compare._finite(expected)  # as the results file stores it: nan (nobody arrived) as None
+    expected = json_safe(expected)  # as the results file stores it: nan (nobody arrived) as None
     assert results["arms"]["mappo"]["seeds"][0]["evaluation"]["mode"] == pytest.approx(expected)
     assert expected != pytest.approx(own["arms"]["mappo"]["seeds"][0]["evaluation"]["mode"])
 
@@ -153,12 +151,12 @@ def test_summaries_are_what_the_seeds_give(first):
             for metric in ("success_rate", "collision_free_rate"):
                 values = [r["evaluation"][actions][metric] for r in data["seeds"]]
                 row = data["summary"][actions][metric]
-                t = mingle.t_interval(values)
+                t = mingle.judging.t_interval(values)
                 assert row["mean"] == pytest.approx(statistics.fmean(values))
                 assert row["t_interval"] == pytest.approx([t.low, t.high])
                 assert row["seed_std"] == pytest.approx(statistics.stdev(values))
                 successes = sum(round(v * EPISODES) for v in values)
-                pooled = mingle.wilson_interval(successes, 2 * EPISODES)
+                pooled = mingle.judging.wilson_interval(successes, 2 * EPISODES)
                 assert row["pooled"] == pytest.approx(
                     {
                         "rate": pooled.mean,
@@ -176,13 +174,13 @@ def test_summaries_are_what_the_seeds_give(first):
         a = [r["evaluation"][actions]["success_rate"] for r in results["arms"]["mappo"]["seeds"]]
         b = [r["evaluation"][actions]["success_rate"] for r in results["arms"]["ippo"]["seeds"]]
         row = comparison[actions]
-        w = mingle.welch_interval(a, b)
+        w = mingle.judging.welch_interval(a, b)
         assert row["difference"] == pytest.approx(statistics.fmean(a) - statistics.fmean(b))
         assert row["welch_interval"] == pytest.approx([w.low, w.high])
         sigma = ((statistics.variance(a) + statistics.variance(b)) / 2) ** 0.5
         assert row["seed_std"] == pytest.approx(sigma) and row["seeds_per_arm"] == 2
         if sigma > 0:
-            assert row["detectable_difference"] == pytest.approx(mingle.detectable_difference(sigma, 2))
+            assert row["detectable_difference"] == pytest.approx(mingle.judging.detectable_difference(sigma, 2))
             assert row["statement"].startswith(f"with 2 seeds per arm and seed spread {sigma:.3f}")
             assert "80% power" in row["statement"]
         else:
@@ -195,7 +193,7 @@ def test_a_rerun_skips_finished_seeds_and_restarts_an_unfinished_one(first, monk
     finals = {p: p.stat().st_mtime_ns for p in runs.glob("*/seed*/checkpoints/final.pt")}
     assert len(finals) == 4
     counter = Counter(mingle.train)
-    monkeypatch.setattr(mingle, "train", counter)
+    monkeypatch.setattr(harness, "train", counter)
     again = run(root)
     assert counter.runs == []
     assert {p: p.stat().st_mtime_ns for p in finals} == finals
@@ -206,7 +204,7 @@ def test_a_rerun_skips_finished_seeds_and_restarts_an_unfinished_one(first, monk
     (unfinished / "stale.txt").write_text("from the interrupted run")
     for arm in ARMS:
         for seed in (0, 1):
-            final, trained = compare.train_seed("tiny", arm, ARMS[arm], seed, FRAMES, root / "runs")
+            final, trained = harness.train_seed("tiny", arm, ARMS[arm], seed, FRAMES, root / "runs")
             assert final.is_file() and trained == (final.parent.parent == unfinished)
     assert counter.runs == [str(unfinished)]
     assert not (unfinished / "stale.txt").exists()  # started afresh
@@ -222,60 +220,60 @@ def test_an_interrupted_run_with_a_training_state_is_resumed(tmp_path, monkeypat
             if len(trainer.history) == 2:
                 raise KeyboardInterrupt
 
-    args = compare.run_overrides([*ARMS["mappo"], "log.checkpoint_every=1"], 0, FRAMES, tmp_path, "tiny", "mappo")
-    folder = compare.run_dir(tmp_path, "tiny", "mappo", 0)
+    args = harness.run_overrides([*ARMS["mappo"], "log.checkpoint_every=1"], 0, FRAMES, tmp_path, "tiny", "mappo")
+    folder = harness.run_dir(tmp_path, "tiny", "mappo", 0)
     with pytest.raises(KeyboardInterrupt):
         mingle.train(mingle.config(args), callbacks=[Stop()])
-    other = compare.run_overrides([*ARMS["ippo"], "log.checkpoint_every=1"], 0, FRAMES, tmp_path, "tiny", "mappo")
+    other = harness.run_overrides([*ARMS["ippo"], "log.checkpoint_every=1"], 0, FRAMES, tmp_path, "tiny", "mappo")
     with pytest.raises(ValueError, match="another configuration"):
-        compare.train_run(folder, other)  # checked before it goes on
+        harness.train_run(folder, other)  # checked before it goes on
     counter, resumed, real = Counter(mingle.train), [], mingle.resume
-    monkeypatch.setattr(mingle, "train", counter)
-    monkeypatch.setattr(mingle, "resume", lambda f: resumed.append(f) or real(f))
-    assert compare.train_run(folder, args) is True
+    monkeypatch.setattr(harness, "train", counter)
+    monkeypatch.setattr(harness, "resume", lambda f: resumed.append(f) or real(f))
+    assert harness.train_run(folder, args) is True
     assert counter.runs == [] and resumed == [folder]
     history = mingle.load_checkpoint(folder / "checkpoints" / "final.pt")["history"]
     assert [h["frames"] for h in history] == [320, 640, 960]
-    assert compare.train_run(folder, args) is False  # finished now: reused
+    assert harness.train_run(folder, args) is False  # finished now: reused
 
 
 def test_a_finished_run_of_another_configuration_is_not_reused(first, monkeypatch):
     root, _, _ = first
     counter = Counter(mingle.train)
-    monkeypatch.setattr(mingle, "train", counter)
+    monkeypatch.setattr(harness, "train", counter)
     with pytest.raises(ValueError, match=r"another configuration \(train\.frames: 960 there, 640 here\)"):
-        compare.run_comparison("tiny", ARMS, 2, 640, episodes=EPISODES, runs=root / "runs")
+        harness.run_comparison("tiny", ARMS, 2, 640, episodes=EPISODES, runs=root / "runs")
     with pytest.raises(ValueError, match=r"train\.frames: 960 there, 640 here"):
-        compare.run_comparison("tiny", ARMS, 2, 640, episodes=EPISODES, runs=root / "runs", eval_only=True)
+        harness.run_comparison("tiny", ARMS, 2, 640, episodes=EPISODES, runs=root / "runs", eval_only=True)
     assert counter.runs == []
     folder = root / "runs" / "tiny" / "mappo" / "seed0"
-    args = compare.run_overrides(ARMS["ippo"], 0, FRAMES, root / "runs", "tiny", "mappo")
+    args = harness.run_overrides(ARMS["ippo"], 0, FRAMES, root / "runs", "tiny", "mappo")
     with pytest.raises(ValueError, match=r"algo\.name: 'mappo' there, 'ippo' here"):
-        compare.check_run(folder, args)
-    args = compare.run_overrides([*ARMS["mappo"], "log.checkpoint_every=3"], 0, FRAMES, "elsewhere", "tiny", "mappo")
-    compare.check_run(folder, args)  # where and how often it logged is not the recipe
+        harness.check_run(folder, args)
+    args = harness.run_overrides([*ARMS["mappo"], "log.checkpoint_every=3"], 0, FRAMES, "elsewhere", "tiny", "mappo")
+    harness.check_run(folder, args)  # where and how often it logged is not the recipe
 
 
 def test_eval_only_trains_nothing_and_needs_every_run(first, monkeypatch):
     root, results, _ = first
     counter = Counter(mingle.train)
-    monkeypatch.setattr(mingle, "train", counter)
+    monkeypatch.setattr(harness, "train", counter)
     with pytest.raises(ValueError, match=r"eval_only: no finished run .*seed2"):
-        compare.run_comparison("tiny", ARMS, 3, FRAMES, episodes=EPISODES, runs=root / "runs", eval_only=True)
+        harness.run_comparison("tiny", ARMS, 3, FRAMES, episodes=EPISODES, runs=root / "runs", eval_only=True)
     assert counter.runs == [] and not (root / "runs" / "tiny" / "mappo" / "seed2").exists()
 
 
 def test_command_line_records_its_command(first, monkeypatch, capsys):
     root, _, _ = first
     counter = Counter(mingle.train)
-    monkeypatch.setattr(mingle, "train", counter)
-    monkeypatch.setattr(compare, "RESULTS", root / "cli")
-    monkeypatch.setattr(compare, "PLOTS", root / "cli")
+    monkeypatch.setattr(harness, "train", counter)
+    monkeypatch.setattr(harness, "RESULTS", root / "cli")
+    monkeypatch.setattr(harness, "PLOTS", root / "cli")
     with pytest.raises(SystemExit):
-        compare.cli("tiny", ARMS, argv=["--episodes", "20"])
+        harness.cli("tiny", ARMS, argv=["--episodes", "20"])
     assert "--episodes must be >= 200" in capsys.readouterr().err
     argv = ["--seeds", "1", "--frames", str(FRAMES), "--episodes", "200", "--threads", "1", "--arms", "ippo"]
-    out = compare.cli(
+    out = harness.cli(
         "tiny",
         ARMS,
         compare=("mappo", "ippo"),
@@ -296,9 +294,9 @@ def test_command_line_records_its_command(first, monkeypatch, capsys):
 
 
 def test_compute_rows_are_the_wall_times_the_results_file_records():
-    from mingle.training.comparison import compute_rows, compute_table
+    from mingle.judging import compute_rows, compute_table
 
-    results = mingle.benchmark_results("time_to_competence")
+    results = mingle.judging.benchmark_results("time_to_competence")
     rows = compute_rows(["time_to_competence", "critic_speed"])  # the second is no comparison: skipped
     assert [r["arm"] for r in rows] == list(results["arms"])
     for row in rows:
@@ -319,7 +317,7 @@ def test_the_books_compute_table_is_up_to_date():
 def test_a_recorded_command_parses_back_to_the_same_arguments():
     # an argument with spaces must stay one argument when the command is pasted into a shell
     argv = ["candidate", "x", "--seeds", "0", "1", "--conditions", "two runs at once"]
-    line = compare.command_line("benchmarks/teams.py", argv)
+    line = provenance.command_line("benchmarks/teams.py", argv)
     assert shlex.split(line) == ["python", "benchmarks/teams.py", *argv]
 
 
@@ -331,7 +329,7 @@ def test_a_recorded_command_parses_back_to_the_same_arguments():
     ],
 )
 def test_a_dropped_option_leaves_with_its_value(argv):
-    line = compare.command_line("benchmarks/teams.py", argv, drop=("--conditions",))
+    line = provenance.command_line("benchmarks/teams.py", argv, drop=("--conditions",))
     assert line == "python benchmarks/teams.py candidate x --seeds 0"
 
 
@@ -350,8 +348,8 @@ def test_each_seed_carries_its_training_curve(first):
 
 def test_out_keeps_the_kits_results_and_finish_adds_fields_before_writing(first, monkeypatch, tmp_path):
     root, _, _ = first
-    monkeypatch.setattr(compare, "RESULTS", tmp_path / "kit-results")  # must stay untouched
-    monkeypatch.setattr(compare, "PLOTS", tmp_path / "kit-plots")
+    monkeypatch.setattr(harness, "RESULTS", tmp_path / "kit-results")  # must stay untouched
+    monkeypatch.setattr(harness, "PLOTS", tmp_path / "kit-plots")
     seen = {}
 
     def finish(results, plots):
@@ -360,7 +358,7 @@ def test_out_keeps_the_kits_results_and_finish_adds_fields_before_writing(first,
 
     argv = ["--seeds", "2", "--frames", str(FRAMES), "--episodes", "200", "--threads", "1"]
     argv += ["--runs", str(root / "runs"), "--eval-only", "--out", str(tmp_path / "mine")]
-    out = compare.cli("tiny", ARMS, argv=argv, finish=finish)
+    out = harness.cli("tiny", ARMS, argv=argv, finish=finish)
     assert not (tmp_path / "kit-results").exists() and not (tmp_path / "kit-plots").exists()
     assert seen["plots"] == tmp_path / "mine"
     on_disk = json.loads((tmp_path / "mine" / "tiny.json").read_text())
@@ -392,10 +390,10 @@ def test_the_commit_is_dirty_for_changed_code_but_not_for_a_run_folder_in_traini
     git("init", "-q")
     git("add", ".")
     git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "start")
-    monkeypatch.setattr(compare, "ROOT", tmp_path)
-    clean = compare.git_commit()
+    monkeypatch.setattr(provenance, "ROOT", tmp_path)
+    clean = provenance.git_commit()
     assert re.fullmatch(r"[0-9a-f]{40}", clean)
     (tmp_path / "benchmarks" / "checkpoints" / "progress.csv").write_text("frames\n0\n100\n")  # a training writes
-    assert compare.git_commit() == clean
+    assert provenance.git_commit() == clean
     (tmp_path / "kit.py").write_text("x = 2\n")
-    assert compare.git_commit() == clean + "-dirty"
+    assert provenance.git_commit() == clean + "-dirty"

@@ -19,8 +19,8 @@ def vertical_segments(ax) -> list[tuple[float, float]]:
 
 @pytest.mark.parametrize(("name", "interval"), [("time_to_competence", "t"), ("doors4_control", "wilson")])
 def test_the_error_bars_are_the_files_intervals(name, interval):
-    results = mingle.benchmark_results(name)
-    fig = mingle.plot_comparison(results)
+    results = mingle.judging.benchmark_results(name)
+    fig = mingle.judging.plot_comparison(results)
     ax = fig.axes[0]  # success rate
     drawn = vertical_segments(ax)
     for arm in results["arms"].values():
@@ -32,15 +32,15 @@ def test_the_error_bars_are_the_files_intervals(name, interval):
 
 
 def test_the_learning_curves_come_from_the_seeds_records_when_no_runs_are_given():
-    results = mingle.benchmark_results("time_to_competence")
-    assert len(mingle.plot_comparison(results).axes) == 2  # this file keeps no curves
+    results = mingle.judging.benchmark_results("time_to_competence")
+    assert len(mingle.judging.plot_comparison(results).axes) == 2  # this file keeps no curves
     expected = {}
     for i, arm in enumerate(results["arms"].values()):
         for k, record in enumerate(arm["seeds"]):
             curve = {"frames": [1e5 * (j + 1) for j in range(3)], "success_rate": [0.1 * i, 0.2 + 0.01 * k, 0.5]}
             record["curve"] = curve
             expected[(i, k)] = curve
-    ax = mingle.plot_comparison(results).axes[2]
+    ax = mingle.judging.plot_comparison(results).axes[2]
     drawn = [(list(line.get_xdata()), list(line.get_ydata())) for line in ax.get_lines()]
     assert drawn == [(c["frames"], c["success_rate"]) for c in expected.values()]
     assert "training batches" in ax.get_title()

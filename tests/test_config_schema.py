@@ -1,9 +1,7 @@
 """The typed configuration (mingle/training/schema.py): each part is its dataclass, and a
 misspelt key or a bad value raises one ValueError naming the key, the value and what is allowed."""
 
-import importlib.util
 import re
-import sys
 from pathlib import Path
 
 import pytest
@@ -122,10 +120,8 @@ def test_an_old_stored_config_loads():
 
 
 def test_stored_benchmark_runs_still_compare_with_their_overrides():
-    spec = importlib.util.spec_from_file_location("compare", ROOT / "benchmarks" / "compare.py")
-    compare = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("compare", compare)
-    spec.loader.exec_module(compare)
+    from mingle.judging import harness as compare
+
     arms = {"tuned": [], "original": [*UNTUNED, *ORIGINAL_SIGNAL]}  # benchmarks/time_to_competence.py
     for arm, overrides in arms.items():
         folder = ROOT / "benchmarks" / "checkpoints" / "time_to_competence" / arm / "seed0"

@@ -1,8 +1,6 @@
-"""The doors-4 control (benchmarks/doors4_control.py): the direct arm spends the curriculum
+"""The doors-4 control (mingle/judging/control.py): the direct arm spends the curriculum
 arm's frames in the curriculum's last world, and differs from it in nothing else."""
 
-import importlib.util
-import sys
 from pathlib import Path
 
 import pytest
@@ -10,14 +8,8 @@ from omegaconf import OmegaConf
 
 import mingle
 from mingle.curriculum import Curriculum, stage_env
-
-BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
-sys.path.insert(0, str(BENCHMARKS))
-_spec = importlib.util.spec_from_file_location("doors4_control", BENCHMARKS / "doors4_control.py")
-control = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(control)
-teams = sys.modules["teams"]
-_flat = sys.modules["compare"]._flat
+from mingle.judging import control, teams
+from mingle.judging.harness import _flat
 
 
 def _configs(tmp_path: Path, seed: int = 1):

@@ -131,3 +131,93 @@ def test_a_closed_form_that_divides_by_zero_is_reported_for_one_observation():
     result = assess("n_policies", closed_form)
     assert result.status == "failed"
     assert "a single observation" in result.message and "raised ZeroDivisionError" in result.message
+
+
+# ---------------------------------------------------------------- right answers written otherwise
+
+
+def best_response_by_loops(payoff, opponent):
+    """Right, written otherwise: each row's expected payoff summed by hand, the best index by max."""
+    rows, cols = payoff.shape
+    values = [sum(float(payoff[i, j]) * float(opponent[j]) for j in range(cols)) for i in range(rows)]
+    return max(range(rows), key=values.__getitem__)
+
+
+def best_response_as_a_tensor(payoff, opponent):
+    """Right, written otherwise: the index left as the 0-d tensor that argmax returns."""
+    return (payoff * opponent).sum(1).argmax()
+
+
+def n_policies_closed_form(n_actions, n_observations, horizon):
+    """Right, written otherwise: the geometric series in closed form, one observation apart."""
+    k = n_observations
+    histories = horizon if k == 1 else k * (k**horizon - 1) // (k - 1)
+    return n_actions**histories
+
+
+def test_right_answers_written_otherwise_pass():
+    for name, fn in [
+        ("best_response", best_response_by_loops),
+        ("best_response", best_response_as_a_tensor),
+        ("n_policies", n_policies_closed_form),
+    ]:
+        result = assess(name, fn)
+        assert result.passed, result.message
+
+
+# ---------------------------------------------------------------- hints in tiers, inputs rounded
+
+
+def test_hints_come_in_tiers_by_failed_attempts_in_the_running_notebook(capsys, monkeypatch):
+    import mingle.exercises as ex
+
+    monkeypatch.setattr(ex, "FAILED_ATTEMPTS", {})
+
+    def worst(payoff, opponent):
+        return int(torch.argmin(payoff @ opponent))
+
+    printed = []
+    for _ in range(4):
+        check("best_response", worst)
+        printed.append(capsys.readouterr().out)
+    first, second, third, fourth = printed
+    assert "expected: 1" in first and "look at:" not in first and "hint:" not in first
+    assert "tier 1 of 3 (what failed)" in first and "adds where to look" in first
+    assert "look at:" in second and "hint:" not in second and "tier 2 of 3" in second
+    assert "look at:" in third and "hint:     the expected payoff" in third and "tier 3 of 3" in third
+    assert fourth == third, "the fix stays shown after the third failure"
+    assert ex.FAILED_ATTEMPTS == {"best_response": 4}
+    check("best_response", best_response_by_loops)
+    assert ex.FAILED_ATTEMPTS == {"best_response": 4}, "a pass is not a failed attempt"
+
+
+def test_tiers_count_per_exercise_and_a_result_renders_at_any_tier(monkeypatch, capsys):
+    import pytest
+
+    import mingle.exercises as ex
+
+    monkeypatch.setattr(ex, "FAILED_ATTEMPTS", {"best_response": 5})
+    check("n_policies", lambda n_actions, n_observations, horizon: 0)
+    assert "tier 1 of 3" in capsys.readouterr().out, "another exercise's failures do not count"
+    full = assess("n_policies", lambda n_actions, n_observations, horizon: 0)
+    assert full.tier == 3 and "hint:" in full.message, "assess gives every tier unless told"
+    assert full.at_tier(1).message == assess("n_policies", lambda *a: 0, tier=1).message
+    assert "look at:" in full.at_tier(2).message and "hint:" not in full.at_tier(2).message
+    with pytest.raises(ValueError, match="tier must be 1 to 3, got 4"):
+        assess("n_policies", n_policies_closed_form, tier=4)
+
+
+def test_feedback_rounds_float32_inputs_and_says_when_only_the_order_differs():
+    import mingle.exercises as ex
+
+    def wrong_on_pennies(payoff, opponent):  # fails only on the case with float32 0.3 and 0.7
+        return 0 if abs(float(opponent[0]) - 0.3) < 1e-6 else best_response(payoff, opponent)
+
+    message = assess("best_response", wrong_on_pennies).message
+    assert "matching pennies" in message and "tensor(2,) [0.3, 0.7]" in message, message
+    assert "0.30000001192092896" not in message
+    assert ex._diagnosis(["state", ("agents", "observation")], [("agents", "observation"), "state"]) == (
+        "the same entries in another order: the order matters here"
+    )
+    assert ex._diagnosis(torch.zeros(2, 1, 3), torch.zeros(2, 3, 1)) == "shape (2, 1, 3) where (2, 3, 1) is expected"
+    assert ex._diagnosis(torch.tensor(1.0), 1.0) == "", "a one-number tensor is a number"

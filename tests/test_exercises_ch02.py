@@ -194,3 +194,44 @@ def test_student_copy_of_chapter_keeps_no_solution():
         assert "raise NotImplementedError" in cell
         assert any(f'mingle.exercises.check("{name}", {name})' in s for s in sources)
     assert sum(s.count("**Exercise 2.") for s in sources) == 5, "the exercises, as the reader notebook shows them"
+
+
+def team_return_as_a_tensor(rewards, gamma):
+    """Right, written otherwise: the agents' mean first, and the 0-d tensor left as it is."""
+    per_step = rewards.mean(1)
+    return sum(gamma**t * per_step[t] for t in range(per_step.shape[0]))
+
+
+def returns_to_go_with_where(rewards, done, gamma):
+    """Right, written otherwise: the future cut with torch.where, the rows stacked at the end."""
+    rows, future = [], torch.zeros(rewards.shape[1])
+    for t in range(rewards.shape[0] - 1, -1, -1):
+        future = rewards[t] + gamma * torch.where(done[t], torch.zeros_like(future), future)
+        rows.append(future)
+    return torch.stack(rows[::-1])
+
+
+def step_outcome_otherwise(dist, prev_dist, step_count, max_steps, goal_radius):
+    """Right, written otherwise: indexing with None, torch.all over dim 1, logical_or."""
+    reward = (prev_dist - dist)[:, :, None]
+    terminated = torch.all(dist < goal_radius, dim=1)[:, None]
+    truncated = (step_count >= max_steps)[:, None]
+    return reward, terminated, truncated, torch.logical_or(terminated, truncated)
+
+
+@pytest.mark.parametrize(
+    ("name", "right"),
+    [
+        ("team_return", team_return_as_a_tensor),
+        ("returns_to_go", returns_to_go_with_where),
+        ("step_outcome", step_outcome_otherwise),
+    ],
+)
+def test_a_right_answer_written_otherwise_passes(name, right):
+    result = exercises.assess(name, right)
+    assert result.passed, result.message
+
+
+def test_a_misplaced_dimension_is_named_with_its_entry():
+    message = exercises.assess("step_outcome", agent_dim_last).message
+    assert "differs:  entry 0: shape (2, 1, 3) where (2, 3, 1) is expected" in message, message

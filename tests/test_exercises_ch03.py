@@ -84,3 +84,40 @@ def test_goal_bearing_reference_matches_the_observation():
     cos_sin = obs[:, layout["goal_bearing_cos_sin"]]
     assert torch.allclose(obs[:, layout["goal_distance"]].squeeze(-1), dist, atol=1e-5)
     assert torch.allclose(cos_sin, torch.stack((bearing.cos(), bearing.sin()), -1), atol=1e-5)
+
+
+def bearing_by_angles(pos, heading, goal):
+    """Right, written otherwise: the world-frame angle minus the heading, wrapped by atan2."""
+    d = goal - pos
+    angle = torch.atan2(d[..., 1], d[..., 0]) - torch.as_tensor(heading, dtype=pos.dtype)
+    return d.pow(2).sum(-1).sqrt(), torch.atan2(angle.sin(), angle.cos())
+
+
+def arc_by_its_chord(pose, v, w, dt):
+    """Right, written otherwise: the arc's chord, 2 r sin(w dt / 2) long, along the mean heading."""
+    x, y, th = pose.tolist()
+    chord = v * dt if w == 0 else 2 * (v / w) * math.sin(w * dt / 2)
+    mean = th + w * dt / 2
+    return torch.tensor([x + chord * math.cos(mean), y + chord * math.sin(mean), th + w * dt])
+
+
+@pytest.mark.parametrize(("name", "right"), [("goal_bearing", bearing_by_angles), ("unicycle_step", arc_by_its_chord)])
+def test_a_right_answer_written_otherwise_passes(name, right):
+    result = ex.assess(name, right)
+    assert result.passed, result.message
+
+
+def test_no_case_asks_the_bearing_of_a_goal_at_the_robot():
+    """Such a bearing is undefined: a right answer may return anything there."""
+    for case in ex.EXERCISES["goal_bearing"].cases:
+        pos, _, goal = case.args
+        assert (goal - pos).norm(dim=-1).min() > 0.1, case.note
+
+
+def test_an_unwrapped_bearing_fails_on_the_batch():
+    def unwrapped(pos, heading, goal):
+        d = goal - pos
+        return d.norm(dim=-1), torch.atan2(d[..., 1], d[..., 0]) - torch.as_tensor(heading)
+
+    result = ex.assess("goal_bearing", unwrapped)
+    assert result.status == "failed" and "case 4 of 4" in result.message

@@ -2,7 +2,6 @@
 with the width of the real world's global state."""
 
 import pytest
-import torch
 
 import mingle
 import mingle.exercises as ex
@@ -49,47 +48,23 @@ def test_the_exercise_counts_the_real_state(options, counts):
     assert forgets_the_time(*counts, time_left) != width or not time_left
 
 
-def gae_with_not_done(rewards, values, next_values, done, gamma, lmbda):
-    """Right, written otherwise: the mask from ``~done`` and a list built backwards."""
-    keep = (~done).float()
-    out, running = [], 0.0
-    for t in range(len(rewards) - 1, -1, -1):
-        delta = rewards[t] + gamma * keep[t] * next_values[t] - values[t]
-        running = delta + gamma * lmbda * keep[t] * running
-        out.insert(0, running)
-    return torch.stack(out)
+def state_size_from_a_table(n_robots, n_doors, n_barriers, n_obstacles, time_left=True):
+    """Right, written otherwise: each entity's size from a table, summed."""
+    per = {"robot": (8, n_robots), "door": (1, n_doors), "barrier": (1, n_barriers), "obstacle": (2, n_obstacles)}
+    return sum(size * count for size, count in per.values()) + (1 if time_left else 0)
 
 
-def gae_ignoring_done(rewards, values, next_values, done, gamma, lmbda):
-    delta = rewards + gamma * next_values - values
-    adv, running = torch.zeros_like(rewards), 0.0
-    for t in reversed(range(len(rewards))):
-        running = delta[t] + gamma * lmbda * running
-        adv[t] = running
-    return adv
+def test_a_right_answer_written_otherwise_passes():
+    result = ex.assess("state_size", state_size_from_a_table)
+    assert result.passed, result.message
 
 
-def gae_one_minus_done(rewards, values, next_values, done, gamma, lmbda):
-    """Right for 0/1 integers only: ``1 - done`` is refused by torch on a boolean tensor."""
-    return ex.solution("gae")(rewards, values, next_values, torch.as_tensor(1 - done), gamma, lmbda)
+def test_chapter_5_leaves_gae_to_chapter_4():
+    """GAE is taught once, in chapter 4 (at a truncation); chapter 5 registers no second one."""
+    assert "gae" not in ex.EXERCISES and "gae_with_truncation" in ex.EXERCISES
+    assert [n for n, m in ex.CHAPTER_OF.items() if m == "mingle.exercises.ch05"] == ["state_size"]
 
 
-def test_gae_accepts_a_right_answer_written_otherwise():
-    assert ex.assess("gae", ex.solution("gae")).passed
-    assert ex.assess("gae", gae_with_not_done).passed
-
-
-def test_gae_cases_use_boolean_done_as_the_chapter_says():
-    assert all(case.args[3].dtype == torch.bool for case in ex.EXERCISES["gae"].cases)
-    result = ex.assess("gae", gae_one_minus_done)
-    assert result.status == "failed" and "raised" in result.message
-
-
-def test_gae_that_looks_past_an_episode_end_fails():
-    result = ex.assess("gae", gae_ignoring_done)
-    assert result.status == "failed" and "case 3" in result.message and "hint:" in result.message
-
-
-def test_feedback_prints_inputs_rounded():
-    result = ex.assess("gae", gae_ignoring_done)
-    assert "0.30000001192092896" not in result.message and "0.9" in result.message
+def test_feedback_names_the_failing_case_and_its_input():
+    message = ex.assess("state_size", one_per_obstacle).message
+    assert "case 3 of 5 failed (doors_clutter" in message and "input:    6, 2, 0, 2" in message, message

@@ -178,3 +178,48 @@ def test_promotion_at_exactly_min_frames_is_checked():
     assert ex.assess("steady_promotion", promotion_written_otherwise).passed
     result = ex.assess("steady_promotion", promotion_strictly_after_min_frames)
     assert result.status == "failed" and "exactly min_frames" in result.message
+
+
+def clock_written_otherwise(previous, progress, on_goal, dt, min_progress):
+    """Right, written otherwise: a 0/1 mask of moving on, multiplied."""
+    keeps_counting = (~on_goal & (progress < min_progress)).to(previous.dtype)
+    return (previous + dt) * keeps_counting
+
+
+def deadlock_with_where(stalled_s, on_goal, window_s):
+    """Right, written otherwise: torch.where on -1.0 and 0.0."""
+    return torch.where((stalled_s >= window_s) & ~on_goal, -1.0, 0.0)
+
+
+def net_deadlock_by_slices(dist_window, on_goal, min_net):
+    """Right, written otherwise: the first and last entries as slices, squeezed at the end."""
+    net = (dist_window[..., :1] - dist_window[..., -1:]).squeeze(-1)
+    return torch.where(on_goal | (net >= min_net), 0.0, -1.0)
+
+
+def shaped_by_telescoping(rewards, potentials, gamma, terminal):
+    """Right, written otherwise: the plain return plus gamma^T Phi_T - Phi_0, the sum telescoped."""
+    steps = rewards.shape[-1]
+    plain = sum(gamma**t * rewards[..., t] for t in range(steps))
+    last = 0.0 if terminal else potentials[..., -1]
+    return plain + gamma**steps * last - potentials[..., 0]
+
+
+@pytest.mark.parametrize(
+    ("name", "right"),
+    [
+        ("stall_clock", clock_written_otherwise),
+        ("deadlock", deadlock_with_where),
+        ("net_deadlock", net_deadlock_by_slices),
+        ("shaped_return", shaped_by_telescoping),
+        ("steady_promotion", promotion_written_otherwise),
+    ],
+)
+def test_a_right_answer_written_otherwise_passes(name, right):
+    result = ex.assess(name, right)
+    assert result.passed, result.message
+
+
+def test_a_boolean_deadlock_term_is_told_its_dtype():
+    message = ex.assess("deadlock", deadlock_bool).message
+    assert "differs:  dtype torch.bool where torch.float32 is expected" in message, message

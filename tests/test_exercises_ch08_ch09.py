@@ -140,8 +140,8 @@ def test_typical_mistakes_fail_with_the_case(name, wrong, case):
 
 def test_the_exercise_interval_is_the_kits_with_its_critical_value():
     values = torch.tensor([0.62, 0.71, 0.55, 0.8, 0.49])
-    low, high = ex.solution("t_interval")(values, mingle.t_critical(0.95, 4)).tolist()
-    kit = mingle.t_interval(values)
+    low, high = ex.solution("t_interval")(values, mingle.judging.t_critical(0.95, 4)).tolist()
+    kit = mingle.judging.t_interval(values)
     assert low == pytest.approx(kit.low, abs=1e-6) and high == pytest.approx(kit.high, abs=1e-6)
 
 
@@ -155,7 +155,7 @@ def test_wald_collapses_where_the_exercise_does_not():
 def test_the_exercise_interval_is_the_kits_wilson(successes, n):
     z = 1.959963984540054  # the two-sided 95% normal quantile
     low, high = ex.solution("wilson")(successes, n, z)
-    kit = mingle.wilson_interval(successes, n)
+    kit = mingle.judging.wilson_interval(successes, n)
     assert low == pytest.approx(kit.low, abs=1e-9) and high == pytest.approx(kit.high, abs=1e-9)
 
 
@@ -179,7 +179,7 @@ def test_registering_a_layout_first_keeps_the_shipped_ones(monkeypatch):
 
 
 def test_symptoms_reads_a_real_history(tmp_path):
-    """The exercise's reference reads the rows ``mingle.read_run`` returns from a tiny run."""
+    """The exercise's reference reads the rows ``mingle.judging.read_run`` returns from a tiny run."""
     cfg = mingle.config(
         [
             "env.layout=open",
@@ -197,7 +197,7 @@ def test_symptoms_reads_a_real_history(tmp_path):
             "log.name=tiny",
         ]
     )
-    history = mingle.read_run(mingle.train(cfg).run_dir).history
+    history = mingle.judging.read_run(mingle.train(cfg).run_dir).history
     assert ex.solution("symptoms")(history) <= {"step too large", "critic not learning"}
 
 
@@ -206,3 +206,59 @@ def test_the_colleagues_run_changes_one_knob():
     recipe = ex.ch08.colleague_recipe(common)
     assert recipe[: len(common)] == common and len(recipe) == len(common) + 1
     assert mingle.config(recipe).train.lr < mingle.config(common).train.lr / 100
+
+
+def t_interval_by_hand(values, critical):
+    """Right, written otherwise: the sample variance from its sum of squares, a tuple of two tensors."""
+    n = len(values)
+    mean = values.sum() / n
+    s = (((values - mean) ** 2).sum() / (n - 1)).sqrt()
+    return (mean - critical * s / n**0.5, mean + critical * s / n**0.5)
+
+
+def wilson_by_the_quadratic(successes, n, z):
+    """Right, written otherwise: the roots of (p - q)^2 = z^2 q (1 - q) / n, as a tensor."""
+    p = successes / n
+    a, b, c = 1 + z * z / n, -(2 * p + z * z / n), p * p
+    root = math.sqrt(b * b - 4 * a * c)
+    return torch.tensor([(-b - root) / (2 * a), (-b + root) / (2 * a)], dtype=torch.float64)
+
+
+def symptoms_with_sorted_middles(history):
+    """Right, written otherwise: medians by sorting, the flags collected in a list turned set."""
+
+    def median(xs):
+        xs = sorted(xs)
+        mid = len(xs) // 2
+        return xs[mid] if len(xs) % 2 else (xs[mid - 1] + xs[mid]) / 2
+
+    flags = []
+    if median([r["kl_approx"] for r in history]) > 0.05 or median([r["clip_fraction"] for r in history]) > 0.3:
+        flags.append("step too large")
+    if median([r["explained_variance"] for r in history[len(history) // 2 :]]) < 0.2:
+        flags.append("critic not learning")
+    return set(flags)
+
+
+def speed_cap_by_clamp(free, margin, gain, v_max):
+    """Right, written otherwise: one clamp between 0 and the top speed."""
+    return torch.clamp(gain * (free - margin), min=0.0, max=v_max)
+
+
+@pytest.mark.parametrize(
+    ("name", "right"),
+    [
+        ("t_interval", t_interval_by_hand),
+        ("wilson", wilson_by_the_quadratic),
+        ("symptoms", symptoms_with_sorted_middles),
+        ("speed_cap", speed_cap_by_clamp),
+    ],
+)
+def test_a_right_answer_written_otherwise_passes(name, right):
+    result = ex.assess(name, right)
+    assert result.passed, result.message
+
+
+def test_symptoms_as_a_list_fails_and_names_the_type():
+    message = ex.assess("symptoms", lambda history: sorted(ex.solution("symptoms")(history))).message
+    assert "case 1 of" in message and "a list where a set is expected" in message, message

@@ -104,3 +104,30 @@ def test_a_360_beam_scan_reduces_to_the_24_beams_the_policy_reads():
     rays = ex.solution("scan_to_rays")(readings[360], 0.0, 2 * math.pi / 360)
     assert rays.shape == (24,)
     assert torch.allclose(rays, readings[24], atol=1e-4)
+
+
+def facing_by_dot_product(pos, heading, goal, on_goal):
+    """Right, written otherwise: the unit heading dotted with the unit direction to the goal."""
+    d = goal - pos
+    unit = d / d.norm(dim=-1, keepdim=True).clamp_min(1e-9)
+    cos = unit[..., 0] * heading.cos() + unit[..., 1] * heading.sin()
+    return cos.masked_fill(on_goal, 0.0)
+
+
+def rays_beam_by_beam(ranges, angle_min, angle_increment, n_rays=24, range_min=0.12, range_max=3.5):
+    """Right, written otherwise: one kit beam at a time, in plain Python numbers."""
+    m, out = len(ranges), []
+    for k in range(n_rays):
+        r = float(ranges[round((2 * math.pi * k / n_rays - angle_min) / angle_increment) % m])
+        if math.isnan(r) or r == 0.0 or r == math.inf:
+            r = range_max
+        out.append(min(max(r, range_min), range_max))
+    return torch.tensor(out)
+
+
+@pytest.mark.parametrize(
+    ("name", "right"), [("facing_goal", facing_by_dot_product), ("scan_to_rays", rays_beam_by_beam)]
+)
+def test_a_right_answer_written_otherwise_passes(name, right):
+    result = ex.assess(name, right)
+    assert result.passed, result.message

@@ -127,8 +127,10 @@ def test_right_and_wrong_answers(graded):
     assert s["bob", "team_return"] == "failed"
     assert s["bob", "returns_to_go"] == "not implemented"
     message = next(r["message"] for r in rows(out) if r["student"] == "bob" and r["exercise"] == "team_return")
-    for part in ("case 2 of 3 failed (gamma = 0.9)", "input:", "expected: 3.34", "got:      3.75", "hint:"):
+    for part in ("case 2 of 3 failed (gamma = 0.9)", "input:", "expected: 3.34", "got:      3.75"):
         assert part in message
+    # one hint tier for everyone, the first, and the message says so: no fix in a graded copy
+    assert "the grader shows tier 1 of 3 (what failed)" in message and "hint:" not in message
 
 
 def test_crash_timeout_and_memory_are_recorded_and_the_rest_still_graded(graded):
@@ -175,7 +177,8 @@ def test_submissions_are_untouched_and_feedback_is_written(graded):
     assert snapshot(subs) == before  # nothing written, changed or added, not even __pycache__ or checkpoints
     feedback = (out.parent / "feedback" / "bob.md").read_text()
     assert f"Exercises passed: **0/{len(chapter_exercises()[2])}**" in feedback
-    assert "### team_return: failed" in feedback and "expected: 3.34" in feedback and "hint:" in feedback
+    assert "### team_return: failed" in feedback and "expected: 3.34" in feedback
+    assert "the grader shows tier 1 of 3" in feedback and "look at:" not in feedback
     assert "returns_to_go: not implemented yet." in feedback
     assert sorted(p.name for p in (out.parent / "feedback").iterdir()) == [
         f"{s}.md" for s in ("alice", "bob", "carol", "dave", "eve", "frank")
@@ -233,3 +236,20 @@ def test_bad_arguments_name_the_parameter(tmp_path):
     (tmp_path / "a-file").write_text("")
     with pytest.raises(ValueError, match=r"out \(.*a-file/grades.csv\): cannot create the folder"):
         mingle.grade(nb, out=tmp_path / "a-file" / "grades.csv")  # up front, before any grading
+
+
+def test_the_grader_shows_one_fixed_hint_tier_whatever_the_attempts(monkeypatch):
+    """The re-check's message is at FEEDBACK_TIER (what failed) and says so, even after many
+    failed attempts in this process, where a notebook's own check cell would show the fix."""
+    import mingle.exercises as ex
+    from mingle.grading import FEEDBACK_TIER
+    from mingle.grading.answers import encode, judge
+
+    monkeypatch.setattr(ex, "FAILED_ATTEMPTS", {"team_return": 9})
+    undiscounted = [float(args[0].sum(0).mean()) for args in (c.args for c in ex.EXERCISES["team_return"].cases)]
+    record = {"answers": [{"value": encode(v)} for v in undiscounted]}
+    status, message = judge("team_return", record, 10.0, False, "")
+    assert FEEDBACK_TIER == 1 and status == "failed"
+    assert "case 2 of 3 failed" in message and "expected: 3.345" in message and "got:      3.75" in message
+    assert "look at:" not in message and "hint:" not in message
+    assert message.splitlines()[-1].startswith("  hints:    the grader shows tier 1 of 3 (what failed) to everyone")

@@ -20,6 +20,7 @@ import pytest
 
 import mingle
 from mingle.__main__ import main
+from mingle.exercises import EXERCISES
 from mingle.grading import STATUSES, chapter_exercises, find_solution, jobs, sandbox
 from mingle.students import write_student_copies
 
@@ -82,10 +83,10 @@ def chapters(tmp_path_factory):
 def test_every_registered_exercise_passes_on_the_instructor_notebooks(chapters):
     registered = [(ch, name) for ch, names in chapter_exercises().items() for name in names]
     got = {(int(r.notebook[:2]), r.exercise): r for r in chapters.rows if r.student == "instructor"}
-    assert len(registered) == 26
+    assert len(registered) == len(EXERCISES), "every registered exercise belongs to a chapter"
     for key in registered:
         assert got[key].status == "passed", got[key].message
-    assert chapters.scores["instructor"] == (26, 26)
+    assert chapters.scores["instructor"] == (len(registered), len(registered))
 
 
 def test_every_untouched_student_copy_is_not_implemented(chapters):
@@ -93,7 +94,7 @@ def test_every_untouched_student_copy_is_not_implemented(chapters):
     for ch, names in chapter_exercises().items():
         for name in names:
             assert got[ch, name].status == "not implemented", got[ch, name].message
-    assert chapters.scores["student"] == (0, 26)
+    assert chapters.scores["student"] == (0, len(EXERCISES))
     assert {r.outcome for r in chapters.runs} == {"not run"}  # re-checked, not run
 
 

@@ -1,18 +1,10 @@
-"""benchmarks/mode_failures.py sorts failed episodes into the kinds its docstring defines, on
+"""mingle.judging.failures (benchmarks/mode_failures.py) sorts failed episodes into the kinds its docstring defines, on
 scripted rollouts whose kind is known."""
-
-import importlib.util
-import sys
-from pathlib import Path
 
 import torch
 from tensordict import TensorDict
 
-BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
-sys.path.insert(0, str(BENCHMARKS))  # mode_failures imports compare as the scripts do
-_spec = importlib.util.spec_from_file_location("mode_failures", BENCHMARKS / "mode_failures.py")
-mf = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(mf)
+from mingle.judging import failures as mf
 
 LAYOUT = {"neighbour_offset": slice(0, 2), "neighbour_seen": slice(2, 3)}
 B, T, N = 5, 40, 2

@@ -34,7 +34,7 @@ def test_sensing_cost_pairs_each_seed_with_itself():
 
 
 def test_the_shipped_results_hold_both_sensings_for_the_same_seeds():
-    results = mingle.benchmark_results("noise_training")
+    results = mingle.judging.benchmark_results("noise_training")
     assert set(results["arms"]) == set(results["sensed_noisy"]["arms"]) == {"clean", "noisy"}
     for arm in results["arms"]:
         clean = [r["seed"] for r in results["arms"][arm]["seeds"]]

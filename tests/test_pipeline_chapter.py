@@ -3,7 +3,10 @@
 The test runs the chapter's code itself: the code cells tagged ``pipeline`` in
 ``notebooks/04_mappo_from_parts.md``, in one namespace, in fast mode. It then trains with
 ``mingle.train`` configured from that namespace's settings and compares the mean episode
-reward of every iteration.
+reward of every iteration. The same cells as a student copy (every solution cut) run on the
+kit's fallbacks to the same numbers; a copy with one wrong part stops at that part's check,
+naming it; and a run with the student's own GAE, normalisation and surrogate equals the
+reference run (``mingle.training.own_parts``), a wrong one named on the chapter's batch.
 """
 
 import math
@@ -13,6 +16,7 @@ import jupytext
 import pytest
 
 import mingle
+from mingle.training import own_parts
 
 ROOT = Path(__file__).resolve().parents[1]
 CHAPTER = ROOT / "notebooks" / "04_mappo_from_parts.md"
@@ -26,7 +30,15 @@ def pipeline_cells() -> list[str]:
 
 def test_the_pipeline_cells_are_the_whole_loop():
     sources = "\n".join(pipeline_cells())
-    for part in ("make_env(", "ProbabilisticActor(", "ClipPPOLoss(", "Collector(", "ReplayBuffer(", "for batch in"):
+    for part in (
+        "make_env(",
+        "ProbabilisticActor(",
+        "ClipPPOLoss(",
+        "Collector(",
+        "ReplayBuffer(",
+        "for batch in",
+        "learn(",
+    ):
         assert part in sources, f"the cells tagged {TAG!r} must include {part}"
     assert "%pip" not in sources and "mingle.train(" not in sources
 
@@ -87,3 +99,72 @@ def test_the_chapters_loop_is_mingle_train(chapter, tmp_path):
         assert abs(a["mean_episode_reward"] - b["mean_episode_reward"]) <= 1e-5, f"iteration {i}: {a} vs {b}"
         assert abs(a["success_rate"] - b["success_rate"]) <= 1e-6
         assert a["frames"] == b["frames"]
+
+
+def _run(sources: list[str], folder: Path, strict: bool = False) -> dict:
+    """The namespace after ``sources`` run in one namespace in fast mode, in ``folder``."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("MINGLE_FAST", "1")
+    mp.setenv("MINGLE_STRICT_CHECKS", "1" if strict else "0")
+    mp.chdir(folder)
+    namespace: dict = {}
+    try:
+        for source in sources:
+            exec(compile(source, str(CHAPTER), "exec"), namespace)
+    finally:
+        mp.undo()
+    return namespace
+
+
+def test_the_untouched_student_copy_runs_on_the_fallbacks_to_the_same_numbers(chapter, tmp_path, capsys):
+    from mingle.students import strip_code
+
+    sources = [strip_code(source) for source in pipeline_cells()]
+    assert sum("raise NotImplementedError" in s for s in sources) >= 10  # the parts the student builds
+    ns = _run(sources, tmp_path)
+    printed = capsys.readouterr().out
+    for name in own_parts.PARTS:  # every part of the pipeline fell back on the kit's
+        assert f"{name}: not implemented yet." in printed, name
+    assert [r["mean_episode_reward"] for r in ns["history"]] == [r["mean_episode_reward"] for r in chapter["history"]]
+
+
+@pytest.mark.parametrize(
+    ("part", "old", "new"),
+    [
+        ("make_loss", "normalize_advantage_exclude_dims=(-2,),", ""),
+        ("make_policy", "share_params=True,  # one network for every robot", "share_params=False,"),
+    ],
+)
+def test_a_copy_with_one_wrong_part_fails_naming_that_part(tmp_path, part, old, new):
+    sources = pipeline_cells()
+    at = next(i for i, s in enumerate(sources) if f"def {part}(" in s)
+    assert old in sources[at]
+    sources[at] = sources[at].replace(old, new)
+    end = next(i for i, s in enumerate(sources) if f'check("{part}"' in s)
+    with pytest.raises(AssertionError, match=rf"strict checks: {part}: case 1"):
+        _run(sources[: end + 1], tmp_path, strict=True)
+
+
+def test_a_run_with_the_students_own_parts_equals_the_reference_run(chapter, capsys):
+    settings = {name: chapter[name] for name in own_parts.SETTINGS}
+    parts = {name: chapter[name] for name in own_parts.PARTS}
+    assert own_parts.check_own_parts(settings, parts, n_iters=2)
+    assert "equals the reference run to 1e-05 over 2 iterations" in capsys.readouterr().out
+
+
+def test_a_wrong_own_part_is_named_on_the_chapters_batch(chapter):
+    settings = {name: chapter[name] for name in own_parts.SETTINGS}
+    parts = {name: chapter[name] for name in own_parts.PARTS}
+    gae = parts["gae_with_truncation"]
+
+    def gae_without_bootstrap(reward, value, next_value, terminated, truncated, gamma, lmbda):
+        return gae(reward, value, next_value, terminated | truncated, truncated, gamma, lmbda)
+
+    def normalised_across_robots(adv):
+        return (adv - adv.mean()) / adv.std()
+
+    assert own_parts.first_part_on_a_batch(settings, parts) is None
+    named = own_parts.first_part_on_a_batch(settings, {**parts, "gae_with_truncation": gae_without_bootstrap})
+    assert named.startswith("gae_with_truncation")
+    named = own_parts.first_part_on_a_batch(settings, {**parts, "normalise_advantage": normalised_across_robots})
+    assert named.startswith("normalise_advantage")

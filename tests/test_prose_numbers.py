@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 import mingle
-from mingle.training.sweeps import quote
+from mingle.judging import quote
 
 ROOT = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location("prose_numbers", ROOT / "tools" / "prose_numbers.py")
@@ -62,7 +62,7 @@ def test_every_quote_in_the_book_resolves():
 
 
 def test_quote_reads_and_formats_the_file():
-    ctde = mingle.benchmark_results("mappo_vs_ippo")
+    ctde = mingle.judging.benchmark_results("mappo_vs_ippo")
     difference = ctde["comparison"]["sampled"]["difference"]
     assert quote("mappo_vs_ippo:comparison.sampled.difference:+.3f") == f"{difference:+.3f}".replace("-", "−")
     low, high = ctde["arms"]["mappo"]["summary"]["sampled"]["success_rate"]["t_interval"]

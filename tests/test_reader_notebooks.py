@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from mingle.judging import quote
 from mingle.readers import (
     GLUE_STAND_IN,
     Context,
@@ -23,7 +24,6 @@ from mingle.readers import (
     reader_from_source,
 )
 from mingle.students import write_student_copies
-from mingle.training.sweeps import quote
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCES = sorted((ROOT / "notebooks").glob("*.md"))
@@ -46,7 +46,9 @@ def students(tmp_path_factory) -> Path:
 
 
 def _opened(students: Path) -> list[Path]:
-    return sorted((ROOT / "notebooks").glob("*.ipynb")) + sorted(students.glob("*.ipynb"))
+    """The reader notebooks, the student copies and the students' edition's notebooks (student/notebooks)."""
+    committed = sorted((ROOT / "student" / "notebooks").glob("*.ipynb"))
+    return sorted((ROOT / "notebooks").glob("*.ipynb")) + sorted(students.glob("*.ipynb")) + committed
 
 
 def test_every_chapter_has_a_reader_notebook_and_a_student_copy(students):
@@ -61,7 +63,7 @@ def test_no_notebook_a_reader_opens_shows_myst(students):
         for text in _markdown(path):
             found = ROLE.findall(text) + FENCE.findall(text) + TARGET.findall(text)
             if found:
-                left.setdefault(f"{path.parent.name}/{path.name}", []).extend(found)
+                left.setdefault(path.relative_to(path.parents[1]).as_posix(), []).extend(found)
     assert not left, f"raw MyST in notebooks readers open: {left}"
 
 
@@ -88,7 +90,8 @@ def test_a_quoted_number_is_the_results_files(students):
 
 def test_exercises_solutions_citations_and_references_read_as_the_book_shows_them(students):
     chapter = "\n".join(_markdown(ROOT / "notebooks" / "05_ctde.ipynb"))
-    assert "**Exercise 5.1** (Difficulty: ★★☆ · about 15 min)\n\n> Write `gae(" in chapter
+    first = "**Exercise 5.1** (Difficulty: ★★☆ · about 20 min (part b adds two short training runs))"
+    assert first + "\n\n> (a) Write `state_size(" in chapter
     assert "**Solution to Exercise 5.2**" in chapter and "MAPPO** (Yu et al., 2022)" in chapter
     assert "Exercise 4.1 together reproduce" in "\n".join(_markdown(ROOT / "notebooks" / "04_mappo_from_parts.ipynb"))
     assert GLUE_STAND_IN in "\n".join(_markdown(ROOT / "notebooks" / "04_mappo_from_parts.ipynb"))

@@ -8,8 +8,8 @@ import torch
 from PIL import Image
 
 import mingle
-from mingle.training import stats
-from mingle.training.stats import (
+from mingle.judging import stats
+from mingle.judging.stats import (
     Interval,
     bootstrap_ci,
     detectable_difference,

@@ -109,11 +109,11 @@ def test_cli_folds_by_default_and_cuts_on_request(tmp_path, capsys):
     capsys.readouterr()
 
 
-def test_chapter_5_folds_the_gae_question_and_cuts_the_state_size_answer():
+def test_chapter_5_folds_the_noise_question_and_cuts_the_state_size_answer():
     nb = student_notebook(json.loads((ROOT / "notebooks" / "05_ctde.ipynb").read_text()), answers="fold")
     text = "\n".join(_sources(nb))
     folded = _folded(text)
-    assert "Monte-Carlo return" in folded["Exercise 5.2"]
-    assert "Exercise 5.1" not in folded and "Exercise 5.3" not in folded
-    assert "8n + 1" not in text, "ch5-ex3's prose states state_size's formula"
+    assert "misjudges distances" in folded["Exercise 5.2"] and "null result" in folded["Exercise 5.3"]
+    assert "Exercise 5.1" not in folded, "state_size is checked in code: its prose answer would give it away"
+    assert "8n + 1" not in text, "ch5-ex1's prose states state_size's formula"
     assert "# BEGIN SOLUTION" not in text and "{solution}" not in text

@@ -32,7 +32,7 @@ def test_submitit_local_runs_each_job_in_its_own_process(tmp_path):
     sweep = tmp_path / "sweep"
     launcher = ["hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10", "hydra.launcher.cpus_per_task=1"]
     main(["train", "--multirun", "seed=0,1", *launcher, *TINY, f"hydra.sweep.dir={sweep}"])
-    runs = mingle.find_runs(sweep)
+    runs = mingle.judging.find_runs(sweep)
     assert sorted(r.path.name for r in runs) == ["job0", "job1"]
     assert sorted(r.config.seed for r in runs) == [0, 1]
     for run in runs:

@@ -38,35 +38,37 @@ def test_aggregate_groups_and_resamples_by_hand(tmp_path):
     fake_run(tmp_path / "a", "mappo", 0, [0.0, 0.4, 0.8])
     fake_run(tmp_path / "b", "mappo", 1, [0.2, 0.6, 1.0])
     fake_run(tmp_path / "c", "ippo", 0, [0.0, 0.0, 0.3])
-    curves = {c.label: c for c in mingle.aggregate(mingle.find_runs(tmp_path), by="algo.name", points=5)}
+    curves = {
+        c.label: c for c in mingle.judging.aggregate(mingle.judging.find_runs(tmp_path), by="algo.name", points=5)
+    }
     assert sorted(curves) == ["ippo", "mappo"]
     m = curves["mappo"]
     assert np.allclose(m.x, [100, 150, 200, 250, 300])
     assert np.allclose(m.mean, [0.1, 0.3, 0.5, 0.7, 0.9])  # the two runs' midpoints, interpolated
     assert np.allclose(m.std, 0.1) and np.allclose(m.high - m.low, 0.2)
-    by_seed = {c.label: len(c.names) for c in mingle.aggregate(mingle.find_runs(tmp_path), by="seed")}
+    by_seed = {c.label: len(c.names) for c in mingle.judging.aggregate(mingle.judging.find_runs(tmp_path), by="seed")}
     assert by_seed == {"0": 2, "1": 1}
-    run = mingle.read_run(tmp_path / "a")
-    assert mingle.frames_to_reach(run, "success_rate", 0.4) == (200.0, 1.0)
-    assert all(math.isnan(x) for x in mingle.frames_to_reach(run, "success_rate", 0.9))
+    run = mingle.judging.read_run(tmp_path / "a")
+    assert mingle.judging.frames_to_reach(run, "success_rate", 0.4) == (200.0, 1.0)
+    assert all(math.isnan(x) for x in mingle.judging.frames_to_reach(run, "success_rate", 0.9))
 
 
 def test_aggregate_errors_name_the_problem(tmp_path):
     with pytest.raises(ValueError, match="no run folders"):
-        mingle.find_runs(tmp_path)
+        mingle.judging.find_runs(tmp_path)
     with pytest.raises(ValueError, match="not a run folder"):
-        mingle.read_run(tmp_path)
+        mingle.judging.read_run(tmp_path)
     fake_run(tmp_path / "a", "mappo", 0, [0.1, 0.2])
     with pytest.raises(ValueError, match="no metric 'reward'"):
-        mingle.aggregate(mingle.find_runs(tmp_path), metric="reward")
+        mingle.judging.aggregate(mingle.judging.find_runs(tmp_path), metric="reward")
     with pytest.raises(ValueError, match="points must be"):
-        mingle.aggregate(mingle.find_runs(tmp_path), points=1)
+        mingle.judging.aggregate(mingle.judging.find_runs(tmp_path), points=1)
 
 
 def test_multirun_writes_one_run_folder_per_job_and_aggregates(tmp_path, capsys):
     sweep = tmp_path / "sweep"
     main(["train", "--multirun", "seed=0,1", "algo=mappo,ippo", *SMALL, f"hydra.sweep.dir={sweep}"])
-    runs = mingle.find_runs(sweep)
+    runs = mingle.judging.find_runs(sweep)
     assert len(runs) == 4
     combos = sorted((r.config.algo.name, r.config.seed) for r in runs)
     assert combos == [("ippo", 0), ("ippo", 1), ("mappo", 0), ("mappo", 1)]

@@ -1,23 +1,16 @@
-"""The shipped teams' recipes (benchmarks/teams.py): each replayed step configures training as
+"""The shipped teams' recipes (mingle/judging/teams.py): each replayed step configures training as
 the shipped team's own run did, the chain hands each step the last one's checkpoint, and
 the card's spread is computed over the listed seeds."""
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
 from omegaconf import OmegaConf
 
 import mingle
-
-BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
-sys.path.insert(0, str(BENCHMARKS))  # teams.py imports compare as the scripts do
-_spec = importlib.util.spec_from_file_location("teams", BENCHMARKS / "teams.py")
-teams = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(teams)
-_flat = sys.modules["compare"]._flat  # the harness's own flattening, as its check_run uses
+from mingle.judging import METRICS, teams
+from mingle.judging.harness import _flat  # the harness's own flattening, as its check_run uses
 
 
 @pytest.mark.parametrize(("team", "step"), [("doors-4", "stage2"), ("curriculum-doors-6", "final")])
@@ -117,7 +110,7 @@ def test_a_candidate_is_judged_on_the_cards_episodes_against_the_cards_seeds(tmp
     team = teams.seed_dir(runs, "tiny", 0) / "only" / "checkpoints" / "final.pt"
     (shipped / "team.pt").write_bytes(team.read_bytes())
     episodes, eval_seed = 16, 10_000
-    metrics = sys.modules["compare"].METRICS
+    metrics = METRICS
 
     def judged(sampled: float, mode: float) -> dict:  # a card's evaluation of one recipe seed
         return {

@@ -10,8 +10,13 @@ thread; requests anywhere else are refused, so the book must work offline. On ev
 * math is typeset: MathJax made ``mjx-container`` elements on pages with math, reported no
   error, and no raw TeX (``\\(``, ``$$``, ...) is left in the text outside code;
 * every internal link resolves, to a file and, with a ``#fragment``, to an element of it;
-* a chapter's Colab launch button opens that chapter's ``.ipynb`` under the repository
-  and branch set in ``_config.yml``;
+* a chapter's Colab launch button opens that chapter's ``.ipynb`` under the repository,
+  branch and ``path_to_book`` set in ``_config.yml``, a notebook this checkout holds;
+* solutions: in the instructors' edition (``--edition instructors``, the default) every
+  solution is folded when the page opens (a solution admonition, a "Show solution" code
+  cell); in the students' edition (``--edition students``, ``make book-student``) no page
+  has a solution at all (no solution admonition, no solution code, no "Show solution"
+  toggle) and the notebook each Colab button opens has none either;
 * every dropdown (solutions, exercises, "Show solution" code cells) opens when clicked;
 * with ``--expect-figures`` (a build that ran the chapters), each chapter shows a figure.
 
@@ -49,6 +54,8 @@ SEARCH_TERM = "MAPPO"
 TALL_OUTPUT_PX = 2 * VIEWPORT["height"]  # a cell output taller than this floods the page (reported, not failed)
 SHRUNK = 0.55  # a figure (100 dpi) shown below this share of its width has text too small to read (reported)
 SKIP_DIRS = ("_static", "_sources", "_images", "_downloads")
+EDITIONS = ("instructors", "students")
+SOLUTION_CODE = "# BEGIN SOLUTION"  # the marker every code solution of the chapters carries
 
 # Text nodes outside code that still hold TeX delimiters: MathJax did not typeset them.
 RAW_TEX = r"\\\(|\\\)|\\\[|\\\]|\$\$|\\begin\{|\$\\[A-Za-z]"
@@ -84,6 +91,32 @@ MATH_JS = """(pattern) => {
 OUTPUTS_JS = """(limit) => Array.from(document.querySelectorAll(".cell_output"))
   .map((o, i) => ({index: i, height: Math.round(o.getBoundingClientRect().height)}))
   .filter((o) => o.height > limit)"""
+
+# Solutions on a page: sphinx-exercise's solution admonitions, code cells or literal blocks with
+# solution code, myst-nb's "Show solution" toggles; each with whether it shows when the page opens.
+SOLUTIONS_JS = """(marker) => {
+  // a closed <details> keeps its content laid out (content-visibility), so its size says nothing
+  const folded = (e) => { const d = e.closest("details"); return d && !d.open && !e.closest("summary"); };
+  const shown = (e) => !folded(e) && e.checkVisibility({visibilityProperty: true})
+    && e.getBoundingClientRect().height > 0;
+  const out = [];
+  document.querySelectorAll(".solution").forEach((el) => {
+    const title = el.querySelector(":scope > .admonition-title");
+    const body = Array.from(el.children).filter((c) => !c.classList.contains("admonition-title"));
+    const open = !el.classList.contains("toggle-hidden") && body.some(shown);
+    out.push({kind: "solution", label: title ? title.innerText.trim().slice(0, 60) : "?", open: open});
+  });
+  document.querySelectorAll("pre").forEach((pre) => {
+    if (pre.textContent.includes(marker)) {
+      const label = pre.textContent.trim().split("\\n")[0].slice(0, 60);
+      out.push({kind: "solution code", label: label, open: shown(pre)});
+    }
+  });
+  document.querySelectorAll("summary").forEach((t) => {
+    if (t.textContent.includes("Show solution")) out.push({kind: "toggle", label: "Show solution", open: false});
+  });
+  return out;
+}"""
 
 LINKS_JS = """() => Array.from(document.querySelectorAll("a[href]")).map((a) => a.href)"""
 
@@ -154,17 +187,40 @@ def pages_of(html: Path) -> list[str]:
     return pages
 
 
+def launched_notebook(config: dict, page: str) -> str | None:
+    """The repository path of the notebook a chapter page's launch buttons open (None: not a chapter).
+
+    sphinx-book-theme builds it as ``{path_to_book}/{page}.ipynb``: the students' edition
+    sets ``path_to_book`` to the folder of the student notebooks.
+    """
+    if not page.startswith("notebooks/"):
+        return None
+    prefix = (config["repository"].get("path_to_book") or "").strip("/")
+    notebook = page.removesuffix(".html") + ".ipynb"
+    return f"{prefix}/{notebook}" if prefix else notebook
+
+
 def colab_url(config: dict, page: str) -> str | None:
     """The Colab launch URL a chapter page must carry, from ``_config.yml`` (None: not a chapter)."""
-    if not page.startswith("notebooks/"):
+    path = launched_notebook(config, page)
+    if path is None:
         return None
     repo = config["repository"]
     owner_repo = urlsplit(repo["url"]).path.strip("/").removesuffix(".git")
     base = config.get("launch_buttons", {}).get("colab_url", "https://colab.research.google.com").rstrip("/")
-    prefix = (repo.get("path_to_book") or "").strip("/")
-    notebook = page.removesuffix(".html") + ".ipynb"
-    path = f"{prefix}/{notebook}" if prefix else notebook
     return f"{base}/github/{owner_repo}/blob/{repo.get('branch', 'main')}/{path}"
+
+
+def notebook_problem(path: Path, edition: str) -> str | None:
+    """What is wrong with the notebook a launch button opens, if anything: missing, or (students') a solution."""
+    if not path.is_file():
+        return f"{path.relative_to(ROOT) if path.is_relative_to(ROOT) else path} is not in the checkout"
+    if edition == "students":
+        nb = json.loads(path.read_text())
+        sources = ["".join(c["source"]) for c in nb["cells"]]
+        if any(SOLUTION_CODE in text or "<!-- solution " in text for text in sources):
+            return f"{path.name} holds a solution, but it is what the students' edition opens"
+    return None
 
 
 def local_file(html: Path, origin: str, url: str) -> Path | None:
@@ -177,9 +233,19 @@ def local_file(html: Path, origin: str, url: str) -> Path | None:
 
 
 class BrowserTest:
-    def __init__(self, html: Path, shots: Path, config: dict, origin: str, expect_figures: bool = False):
+    def __init__(
+        self,
+        html: Path,
+        shots: Path,
+        config: dict,
+        origin: str,
+        expect_figures: bool = False,
+        edition: str = "instructors",
+    ):
+        if edition not in EDITIONS:
+            raise ValueError(f"edition must be one of {', '.join(EDITIONS)}, not {edition!r}")
         self.html, self.shots, self.config, self.origin = html, shots, config, origin
-        self.expect_figures = expect_figures
+        self.expect_figures, self.edition = expect_figures, edition
         self._ids: dict[Path, set[str]] = {}
 
     def ids(self, path: Path) -> set[str]:
@@ -252,6 +318,7 @@ class BrowserTest:
                 result.warnings.append(f"cell output {tall['index']} is {tall['height']} px tall")
             self.check_links(result, page.evaluate(LINKS_JS))
             self.check_colab(page, result)
+            self.check_solutions(page, result)
 
             shot = self.shots / (rel.removesuffix(".html").replace("/", "__") + ".png")
             page.screenshot(path=str(shot), full_page=True)
@@ -295,6 +362,18 @@ class BrowserTest:
         found = sorted(set(hrefs))
         if found != [expected]:
             result.failures.append(f"Colab launch button: expected {expected}, found {found or 'none'}")
+        problem = notebook_problem(ROOT / launched_notebook(self.config, result.page), self.edition)
+        if problem:
+            result.failures.append(f"Colab launch button: {problem}")
+
+    def check_solutions(self, page, result: PageResult) -> None:
+        """Instructors' edition: every solution folded on opening; students': none at all."""
+        for item in page.evaluate(SOLUTIONS_JS, SOLUTION_CODE):
+            what = f"{item['kind']} {item['label']!r}"
+            if self.edition == "students":
+                result.failures.append(f"a solution in the students' edition: {what}")
+            elif item["open"]:
+                result.failures.append(f"a solution shown unfolded when the page opens: {what}")
 
     def check_dropdowns(self, page, result: PageResult) -> None:
         for item in page.evaluate(DROPDOWNS_JS):
@@ -365,6 +444,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--config", type=Path, default=ROOT / "_config.yml", help="the book's _config.yml")
     parser.add_argument("--pages", nargs="*", help="only these pages (paths relative to the site)")
     parser.add_argument(
+        "--edition", choices=EDITIONS, default="instructors", help="which edition the site is (see the module doc)"
+    )
+    parser.add_argument(
         "--expect-figures", action="store_true", help="the chapters ran: each chapter page must show a figure"
     )
     args = parser.parse_args(argv)
@@ -398,7 +480,7 @@ def main(argv: list[str] | None = None) -> int:
                 )
                 return context.new_page()
 
-            test = BrowserTest(html, args.screenshots, config, origin, expect_figures=args.expect_figures)
+            test = BrowserTest(html, args.screenshots, config, origin, args.expect_figures, args.edition)
             for rel in args.pages or pages_of(html):
                 page = fresh_page()
                 results.append(test.check_page(page, rel))
@@ -409,7 +491,7 @@ def main(argv: list[str] | None = None) -> int:
             browser.close()
     finally:
         server.shutdown()
-    print(f"Chromium {version}, {html}")
+    print(f"Chromium {version}, {html} ({args.edition}' edition)")
     failures = report(results)
     (args.screenshots / "report.json").write_text(
         json.dumps([r.__dict__ for r in results], indent=1, sort_keys=True) + "\n"

@@ -5,19 +5,24 @@
 # pip's newest within any local cap; a CUDA build of several GB), then exactly what the
 # chapters' Colab cell installs, with the kit from this checkout instead of the git URL. It
 # checks that torchrl's and tensordict's compiled extensions load against that torch, then runs
-# every chapter in fast mode under nbval. It runs on this machine's Python (3.11 here; Colab's
-# newer Python is untested by it), and prints which. The last lines printed are the versions
-# and the outcome, for the README's table.
+# every chapter (notebooks/NN_*.ipynb, all twelve) in fast mode under nbval. It runs on this
+# machine's Python (COLAB_PYTHON, default python3: 3.11 here), says which at the start and in
+# its last line, and that Colab's own (newer) Python is not what it tested. The last lines
+# printed are the versions and the outcome, for the README's table.
 #
 #   make colab-check                              # newest torch pip will give here
 #   make colab-check COLAB_TORCH=torch==2.15.0    # a named release
+#   COLAB_CHAPTERS="notebooks/00_*.ipynb" tools/colab_check.sh   # one chapter (a quick try)
 set -euo pipefail
 VENV=${COLAB_VENV:-_build/colab-venv}
 TORCH=${COLAB_TORCH:-torch}
+PYTHON=${COLAB_PYTHON:-python3}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 cd "$ROOT"
+echo "colab-check: $($PYTHON -c 'import platform; print("Python", platform.python_version())') from $PYTHON;" \
+    "Colab's own Python is newer and not tested here"
 rm -rf "$VENV"
-python3 -m venv "$VENV"
+"$PYTHON" -m venv "$VENV"
 "$VENV/bin/python" -m pip install -q --upgrade pip
 "$VENV/bin/python" -m pip install -q "$TORCH"
 # the chapters' Colab cell (Colab's torch is kept), the kit from this checkout:
@@ -35,10 +40,13 @@ for ext in ("torchrl._torchrl", "tensordict._C"):
     except Exception as err:  # report rather than stop: the chapters show whether it matters
         print(f"{ext}: FAILS to load: {type(err).__name__}: {err}")
 PY
-chapters=$(ls notebooks/[0-9][0-9]_*.ipynb)
+# shellcheck disable=SC2086  # the pattern is expanded here, on purpose
+chapters=$(ls ${COLAB_CHAPTERS:-notebooks/[0-9][0-9]_*.ipynb})
+echo "colab-check: $(echo "$chapters" | wc -w) chapters: $(echo $chapters)"
 status=0
 MINGLE_FAST=1 MINGLE_STATIC=1 MINGLE_STRICT_CHECKS=1 "$VENV/bin/python" -m pytest -p no:cacheprovider -q \
     --nbval-lax $chapters || status=$?
-"$VENV/bin/python" -c "import platform, torch; print('colab-check: Python', platform.python_version(), 'torch', torch.__version__, end=' ')"
-if [ "$status" = 0 ]; then echo "every chapter passes"; else echo "chapters FAIL (pytest exit $status)"; fi
+"$VENV/bin/python" -c "import platform, torch; print('colab-check: Python', platform.python_version(), '(not Colab\'s), torch', torch.__version__, end=': ')"
+n=$(echo "$chapters" | wc -w)
+if [ "$status" = 0 ]; then echo "all $n chapters pass"; else echo "chapters FAIL (pytest exit $status, $n chapters run)"; fi
 exit "$status"

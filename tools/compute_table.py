@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mingle.training.comparison import compute_table
+from mingle.judging import compute_table
 
 OUT = Path(__file__).resolve().parents[1] / "book" / "compute_table.md"
 HEADER = (

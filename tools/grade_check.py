@@ -30,8 +30,7 @@ WANTED = {"instructor": "passed", "student": "not implemented"}
 
 def record(mode: str, args: argparse.Namespace, wall: float, runs: list, ok: bool) -> None:
     """The check's wall time, in all and per notebook, with the machine and commit."""
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    from compare import git_commit, machine  # the provenance every results file carries
+    from mingle.judging.results import git_commit, machine  # the provenance every results file carries
 
     out = {
         "command": f"python tools/grade_check.py --jobs {args.jobs}" + (" --recheck" if args.recheck else ""),

@@ -2,7 +2,7 @@
 from the files the benchmarks wrote.
 
 Each block ``<!-- results: NAME -->`` ... ``<!-- /results -->`` in those pages is written from
-``mingle/results/<name>.json`` (read with ``mingle.benchmark_results``) or from a shipped team's
+``mingle/results/<name>.json`` (read with ``mingle.judging.benchmark_results``) or from a shipped team's
 card ``mingle/pretrained/<team>.json``: a Markdown table, then a summary line with the numbers
 the prose around it would otherwise quote, so that the prose can point at the block instead.
 ``tools/prose_numbers.py`` skips these blocks; ``tests/test_readme_results.py`` fails when one
@@ -23,6 +23,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 import mingle
+from mingle.judging import ACTIONS as MODES
+from mingle.judging import benchmark_results, wilson_interval
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
@@ -30,7 +32,8 @@ RESULTS_PAGE = ROOT / "book" / "results.md"  # the book's results page holds mos
 PAGES = (README, RESULTS_PAGE)
 CARDS = Path(mingle.__file__).resolve().parent / "pretrained"
 BLOCK = re.compile(r"(<!-- results: ([\w-]+) -->\n)(.*?)(<!-- /results -->)", re.DOTALL)
-ACTIONS = {"sampled": "sampled", "mode": "by the mode"}
+SAID = {"mode": "by the mode"}  # how the prose names a way of acting, where not by its own name
+ACTIONS = {actions: SAID.get(actions, actions) for actions in MODES}
 METRICS = {"success_rate": "success", "collision_free_rate": "collision-free"}
 ARM_LABELS = {"mappo": "MAPPO", "ippo": "IPPO"}
 
@@ -39,7 +42,7 @@ ARM_LABELS = {"mappo": "MAPPO", "ippo": "IPPO"}
 
 
 def num(value: float, spec: str = ".3f") -> str:
-    """``value`` formatted by ``spec``, with a real minus sign (as ``mingle.training.sweeps.quote``)."""
+    """``value`` formatted by ``spec``, with a real minus sign (as ``mingle.judging.quote``)."""
     return format(value, spec).replace("-", "−")
 
 
@@ -74,7 +77,7 @@ def span(values: list[float], fmt: Callable[[float], str]) -> str:
 def wilson(rate: float, episodes: float) -> str:
     """``rate [low, high]``: the 95% Wilson interval of a success rate over ``episodes``."""
     n = int(episodes)
-    w = mingle.wilson_interval(round(rate * n), n)
+    w = wilson_interval(round(rate * n), n)
     return f"{num(rate)} {interval((w.low, w.high))}"
 
 
@@ -94,9 +97,9 @@ def card(team: str) -> dict:
 
 
 def optional_results(name: str) -> dict | None:
-    """``mingle.benchmark_results(name)``, or ``None`` while no benchmark has written it."""
+    """``benchmark_results(name)``, or ``None`` while no benchmark has written it."""
     try:
-        return mingle.benchmark_results(name)
+        return benchmark_results(name)
     except ValueError:
         return None
 
@@ -146,7 +149,7 @@ def recipe_spread(recipe: dict | None) -> str:
         for s in recipe["seeds"]
     )
     parts = []
-    for actions in ("sampled", "mode"):
+    for actions in MODES:
         row = recipe["spread"][actions]["success_rate"]
         span = "" if row["t_interval"] is None else " " + interval(row["t_interval"])
         spread = "" if row["seed_std"] is None else f", seed standard deviation {num(row['seed_std'])}"
@@ -350,7 +353,7 @@ def _sentences(*parts: str) -> str:
 
 
 def render_comparison(data: dict) -> str:
-    """A two-arm comparison from ``benchmarks/compare.py``: the arm table and the difference line."""
+    """A two-arm comparison from ``mingle.judging.run_comparison``: the arm table and the difference line."""
     summary = _sentences(f"{_scale(data)}; wall time per run {_walls(data)}", _difference(data))
     return "\n".join(_arm_table(data)) + f"\n\n{summary}"
 
@@ -597,7 +600,7 @@ def render_noise_training(data: dict) -> str:
     for arm in data["arms"]:
         for sense, arms in judged.items():
             row = [f"trained {arm}", f"sensed {sense}"]
-            for actions in ("sampled", "mode"):
+            for actions in MODES:
                 cell = arms[arm]["summary"][actions]["success_rate"]
                 row.append(f"{num(cell['mean'])} {interval(cell['t_interval'])}")
             row.append(num(arms[arm]["summary"]["mode"]["collision_free_rate"]["mean"]))
@@ -739,27 +742,28 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "doors-4": (lambda: card("doors-4"), render_card),
     "curriculum-doors-6": (lambda: card("curriculum-doors-6"), render_card),
     "curriculum_doors": (
-        lambda: {**mingle.benchmark_results("curriculum_doors"), "card": card("curriculum-doors-6")},
+        lambda: {**benchmark_results("curriculum_doors"), "card": card("curriculum-doors-6")},
         render_curriculum_doors,
     ),
-    "shaping_corridor": (lambda: mingle.benchmark_results("shaping_corridor"), render_shaping),
-    "safety_filter": (lambda: mingle.benchmark_results("safety_filter"), render_safety_filter),
-    "mappo_vs_ippo": (lambda: mingle.benchmark_results("mappo_vs_ippo"), render_comparison),
-    "curriculum_vs_scratch": (lambda: mingle.benchmark_results("curriculum_vs_scratch"), render_curriculum_vs_scratch),
-    "time_to_competence": (lambda: mingle.benchmark_results("time_to_competence"), render_time_to_competence),
+    "shaping_corridor": (lambda: benchmark_results("shaping_corridor"), render_shaping),
+    "safety_filter": (lambda: benchmark_results("safety_filter"), render_safety_filter),
+    "mappo_vs_ippo": (lambda: benchmark_results("mappo_vs_ippo"), render_comparison),
+    "curriculum_vs_scratch": (lambda: benchmark_results("curriculum_vs_scratch"), render_curriculum_vs_scratch),
+    "reverse_curriculum": (lambda: benchmark_results("reverse_curriculum"), render_curriculum_vs_scratch),
+    "time_to_competence": (lambda: benchmark_results("time_to_competence"), render_time_to_competence),
     "tuning_doors": (lambda: optional_results("tuning_doors"), render_tuning_doors),
-    "critic_speed": (lambda: mingle.benchmark_results("critic_speed"), render_critic_speed),
-    "throughput": (lambda: mingle.benchmark_results("throughput"), render_throughput),
-    "reproduce_mappo_vs_ippo": (lambda: mingle.benchmark_results("reproduce_mappo_vs_ippo"), render_reproduce),
-    "reproduce_shaping_corridor": (lambda: mingle.benchmark_results("reproduce_shaping_corridor"), render_reproduce),
-    "golden_drift": (lambda: mingle.benchmark_results("golden_drift"), render_golden_drift),
+    "critic_speed": (lambda: benchmark_results("critic_speed"), render_critic_speed),
+    "throughput": (lambda: benchmark_results("throughput"), render_throughput),
+    "reproduce_mappo_vs_ippo": (lambda: benchmark_results("reproduce_mappo_vs_ippo"), render_reproduce),
+    "reproduce_shaping_corridor": (lambda: benchmark_results("reproduce_shaping_corridor"), render_reproduce),
+    "golden_drift": (lambda: benchmark_results("golden_drift"), render_golden_drift),
     "gpu_throughput": (lambda: optional_results("gpu_throughput"), render_gpu_throughput),
     "reproduce_shaping_corridor_amd_epyc": (
-        lambda: mingle.benchmark_results("reproduce_shaping_corridor_amd_epyc"),
+        lambda: benchmark_results("reproduce_shaping_corridor_amd_epyc"),
         render_reproduce,
     ),
-    "parity_navigation": (lambda: mingle.benchmark_results("parity_navigation"), render_parity),
-    "noise_training": (lambda: mingle.benchmark_results("noise_training"), render_noise_training),
+    "parity_navigation": (lambda: benchmark_results("parity_navigation"), render_parity),
+    "noise_training": (lambda: benchmark_results("noise_training"), render_noise_training),
     "book_build": (lambda: optional_results("book_build"), render_book_build),
     "doors4_control": (lambda: optional_results("doors4_control"), render_doors4_control),
     "doors-4-fixed": (lambda: optional_results("doors-4-fixed"), render_candidate),

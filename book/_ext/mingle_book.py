@@ -11,7 +11,7 @@
   'THEBE_JS_URL' has already been declared" in every browser.
 * The ``{result}`` role quotes one number from a shipped results file
   (``{result}`mappo_vs_ippo:comparison.sampled.difference:+.3f```, see
-  :func:`mingle.training.sweeps.quote`), so a measured number in the prose is read from the file
+  :func:`mingle.judging.quote`), so a measured number in the prose is read from the file
   a benchmark script wrote, never typed; a path the file lacks fails the build.
 * The executed notebook the page's download button offers (``_sources/<page>.ipynb``, copied
   there by the theme from ``jupyter_execute``) gets the reader notebooks' Markdown
@@ -105,7 +105,7 @@ def result_role(name, rawtext, text, lineno, inliner, options=None, content=None
     """``{result}`<name>:<path>[:<format>]```: the number, as text; an error node if it is not there."""
     from docutils import nodes
 
-    from mingle.training.sweeps import quote
+    from mingle.judging import quote
 
     try:
         return [nodes.Text(quote(text))], []

@@ -24,6 +24,7 @@ register(
             Case((torch.tensor([[1.0, -1.0], [-1.0, 1.0]]), torch.tensor([0.3, 0.7])), "matching pennies"),
             Case((torch.tensor([[0.0, 0.0], [1.0, -1.0], [2.0, -3.0]]), torch.tensor([0.8, 0.2])), "3 rows"),
         ),
+        where="the expected payoff of each of the row player's actions against the column player's mix",
         hint="the expected payoff of each row is payoff @ opponent; return the index of the largest as an int",
     )
 )
@@ -51,6 +52,7 @@ register(
             Case((2, 1, 4), "a single observation"),
             Case((2, 3, 2), "three observations"),
         ),
+        where="how many observation histories the agent can have at each decision, and what a policy assigns to each",
         hint=(
             "count the histories first: n_observations ** (t + 1) of them at decision t, summed over "
             "t = 0, ..., horizon - 1; each gets its own action, so raise n_actions to that count"

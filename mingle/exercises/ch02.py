@@ -23,6 +23,7 @@ register(
             Case((torch.tensor([[1.0, 2.0], [0.5, 0.0], [0.0, 4.0]]), 0.9), "gamma = 0.9"),
             Case((torch.zeros(4, 3), 0.99), "nothing earned"),
         ),
+        where="the discount of step t, and which dimension of rewards is the agents'",
         hint="rewards is [T, n_agents]; sum gamma**t * reward over t, then average over the agents",
     )
 )
@@ -60,6 +61,7 @@ register(
                 "an episode ends at step 1",
             ),
         ),
+        where="what happens to the future return at a step where done is true",
         hint="loop t backwards: G_t = r_t + gamma * G_{t+1}, keeping G_{t+1} only where done[t] is false",
     )
 )
@@ -132,6 +134,7 @@ register(
                 "world 0 finishes on the very step of the time limit",
             ),
         ),
+        where="the shapes of the four outputs ([E, N, 1] and [E, 1]) and what truncated says at the time limit",
         hint=(
             "reward: prev_dist - dist with a trailing 1, [E, N, 1]; terminated: every robot within "
             "goal_radius, [E, 1]; truncated: step_count >= max_steps, [E, 1], even if terminated; "

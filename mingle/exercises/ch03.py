@@ -11,7 +11,7 @@ from . import Case, Exercise, register
 
 
 def goal_bearing(pos: Tensor, heading: Tensor | float, goal: Tensor) -> tuple[Tensor, Tensor]:
-    """Distance (m) and bearing (rad, counter-clockwise from the heading) of ``goal`` seen
+    """Distance (m) and bearing (rad, counter-clockwise from the heading, in (-pi, pi]) of ``goal`` seen
     from a robot at ``pos`` [..., 2] facing ``heading`` [...] (rad)."""
     heading = torch.as_tensor(heading, dtype=pos.dtype)
     d = goal - pos
@@ -38,8 +38,16 @@ register(
             Case((torch.tensor([0.0, 0.0]), 0.0, torch.tensor([1.0, 0.0])), "goal straight ahead"),
             Case((torch.tensor([0.0, 0.0]), torch.pi / 2, torch.tensor([1.0, 0.0])), "goal to the right"),
             Case((torch.tensor([1.0, 1.0]), torch.pi, torch.tensor([-1.0, 2.0])), "goal behind and to the right"),
-            Case((torch.tensor([[0.0, 0.0], [2.0, -1.0]]), torch.tensor([0.3, -2.0]), torch.zeros(2, 2)), "a batch"),
+            Case(
+                (
+                    torch.tensor([[0.0, 0.0], [2.0, -1.0]]),
+                    torch.tensor([0.3, -2.0]),
+                    torch.tensor([[1.0, 1.0], [0.0, 0.0]]),
+                ),
+                "a batch",  # no goal at a robot's own position: its bearing would be undefined
+            ),
         ),
+        where="the frame the bearing is measured in: the robot's, which turns with its heading",
         hint="rotate the world-frame offset goal - pos by -heading, then take its length and atan2",
     )
 )
@@ -54,6 +62,7 @@ register(
             Case((torch.tensor([0.5, -0.5, 0.3]), 0.2, 0.5, 2.0), "2 s on an arc"),
         ),
         atol=1e-3,
+        where="the path while turning: an arc, not a straight step followed by a turn",
         hint="on an arc of radius r = v / w: x += r (sin th1 - sin th0), y -= r (cos th1 - cos th0)",
     )
 )

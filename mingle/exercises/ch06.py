@@ -46,6 +46,7 @@ register(
             Case((_T([[0.5, 0.5]]), _T([[0.0, 0.0]]), _T([[True, False]]), 0.1, 0.002), "on the goal resets"),
             Case((_T([[0.3], [0.2]]), _T([[-0.01], [0.001]]), _T([[False], [False]]), 0.1, 0.002), "backing off"),
         ),
+        where="when the clock resets: on the goal, or with enough progress",
         hint="a robot is stalled when it is NOT on its goal AND its progress is below min_progress",
     )
 )
@@ -58,6 +59,7 @@ register(
             Case((_T([[3.0, 9.0]]), _T([[False, True]]), 3.0), "exactly the window; on the goal"),
             Case((_T([[1.0], [4.0]]), _T([[False], [False]]), 2.0), "two environments"),
         ),
+        where="the output's dtype and values, and a robot stalled for exactly the window",
         hint="return a float tensor of 0 and -1 shaped like stalled_s; >= counts the window itself",
     )
 )
@@ -76,6 +78,7 @@ register(
             ),
             Case((_T([[[0.5, 0.52, 0.5]], [[0.5, 0.45, 0.4]]]), _T([[False], [False]]), 0.06), "two environments"),
         ),
+        where="which two entries of the window the net progress compares",
         hint="net progress is how much closer the robot is now than at the oldest entry, however it moved in between",
     )
 )
@@ -95,6 +98,7 @@ register(
             ),
             Case((_T([0.5, 0.5, 0.5]), _T([1.0, 3.0, -2.0, 5.0]), 1.0, False), "no discount"),
         ),
+        where="the gamma in front of Phi_{t+1}, and the last potential when the trajectory ends in a terminal state",
         hint="shape first, r_t + gamma * Phi_{t+1} - Phi_t, then discount by gamma**t and sum; "
         "at a terminal use 0 for the last potential",
     )

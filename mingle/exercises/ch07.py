@@ -30,6 +30,7 @@ register(
             Case(([0.9, 0.9, 0.9], 120_000, _C), "exactly min_frames in the stage: the dwell is served"),
             Case(([0.0, 0.2, 0.7, 0.7, 0.7], 300_000, _C), "only the last window counts; 0.7 is enough"),
         ),
+        where="every one of the last window's rates, not their mean, and a stage at exactly min_frames",
         hint="look only at success[-window:], and check frames_in_stage against min_frames first",
     )
 )

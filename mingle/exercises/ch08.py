@@ -31,6 +31,7 @@ register(
             Case((_T([1.0, 1.0, 0.0, 1.0, 0.0, 1.0, 1.0, 1.0]), 2.365), "successes of 8 episodes (0 or 1)"),
             Case((_T([12.5, 12.5, 12.5, 12.5]), 3.182), "no spread, no width"),
         ),
+        where="the sample standard deviation's denominator and the standard error's sqrt(n)",
         hint="s = values.std(correction=1) (divide by n - 1), then scale by critical / sqrt(n)",
     )
 )
@@ -55,6 +56,7 @@ register(
             Case((200, 200, 1.96), "every one of 200 episodes: the rate is not known to be 1"),
             Case((3, 8, 2.576), "3 of 8, a 99% interval"),
         ),
+        where="the interval at 0 and at n successes: Wilson's is not a point there",
         hint="centre (p + z²/2n) / (1 + z²/n), half-width z sqrt(p(1-p)/n + z²/4n²) / (1 + z²/n); "
         "p ± z sqrt(p(1-p)/n) is Wald's interval, which shrinks to a point at 0 and n successes",
     )
@@ -77,7 +79,7 @@ EXPLAINED_FLOOR = 0.2  # median explained variance over the second half below th
 
 
 def symptoms(history: list[dict]) -> set[str]:
-    """The symptoms a run's ``history`` (``mingle.read_run(folder).history``: one dict per
+    """The symptoms a run's ``history`` (``mingle.judging.read_run(folder).history``: one dict per
     iteration) shows: ``"step too large"`` when the median ``kl_approx`` over all iterations
     exceeds ``KL_LIMIT`` or the median ``clip_fraction`` exceeds ``CLIP_LIMIT``; ``"critic not
     learning"`` when the median ``explained_variance`` over the second half of the iterations
@@ -163,6 +165,7 @@ register(
                 "both at once",
             ),
         ),
+        where="medians, not means; and the iterations the critic rule reads",
         hint="use statistics.median; the step rule looks at every iteration, the critic rule only at "
         "history[len(history) // 2:], since every critic starts near 0",
     )

@@ -25,6 +25,7 @@ register(
             Case((_T([0.05, 0.0]), 0.1, 2.0, 0.22), "inside the margin: stop, never reverse"),
             Case((_T([0.3, 0.5]), 0.05, 0.5, 0.26), "another margin, gain and robot"),
         ),
+        where="the cap inside the margin (it may not go negative) and far from everything (the top speed)",
         hint="subtract the margin, clamp at 0 (inside the margin the cap is 0, not negative), multiply by "
         "the gain, and never exceed v_max",
     )

@@ -52,6 +52,7 @@ register(
                 "two environments of two robots",
             ),
         ),
+        where="the goal's direction in the world frame against the heading, and robots already on their goal",
         hint="the goal's direction is atan2(dy, dx) of goal - pos; compare it with the heading, and "
         "use torch.where to give robots on their goal 0",
     )

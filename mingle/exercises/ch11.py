@@ -61,6 +61,7 @@ register(
             Case((_WIDE, -math.pi, 0.5 * _DEG), "720 beams starting behind the robot"),
             Case((_LDS, 0.0, _DEG, 8, 0.12, 3.5), "8 rays"),
         ),
+        where="which scan beam points where the kit's beam k points, and readings that mean no return",
         hint="beam k of the kit is at 2 pi k / n_rays; its index in the scan is "
         "round((angle - angle_min) / angle_increment) modulo the number of beams",
     )

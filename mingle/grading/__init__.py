@@ -23,8 +23,10 @@ subfolder of notebooks, or a single ``.ipynb`` file. For every notebook it
 It writes ``grades.csv`` (one row per student, notebook and exercise: ``student, notebook,
 exercise, status, message`` with a status of :data:`STATUSES`), ``grades_summary.csv`` (per
 student: passed, total, score, how each notebook ran) and ``feedback/<student>.md`` (every
-check's message: input, expected, got, hint; only text of the student's own cells is
-quoted). Nothing under the submissions folder is written.
+check's message: input, expected, got; only text of the student's own cells is quoted). A
+failure's feedback shows one fixed hint tier, :data:`FEEDBACK_TIER` (the first: what failed),
+and says so: the tiers a notebook's check cell adds on later attempts (where to look, the
+fix) are for the student working, not for the graded copy. Nothing under the submissions folder is written.
 
 The limits guard against runaway loops and memory, not against a hostile student: a
 notebook runs as the grading user. Grade inside the Docker image, with the submissions
@@ -48,9 +50,10 @@ from . import jobs as _jobs
 from . import report as _report
 from . import sandbox as _sandbox
 from .notebooks import Solution, find_solution
-from .records import STATUSES, GradeRow, GraderUnavailable, Grades, KitModified, NotebookRun
+from .records import FEEDBACK_TIER, STATUSES, GradeRow, GraderUnavailable, Grades, KitModified, NotebookRun
 
 __all__ = [
+    "FEEDBACK_TIER",
     "STATUSES",
     "GradeRow",
     "GraderUnavailable",

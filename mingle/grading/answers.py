@@ -10,6 +10,8 @@ from __future__ import annotations
 import re
 from typing import Any
 
+from .records import FEEDBACK_TIER
+
 MAX_NUMEL = 10_000  # a bigger answer is reported by its shape, never compared
 WITHHELD = "(withheld: not text of your own cells)"
 
@@ -123,6 +125,8 @@ class NoAnswer(BaseException):  # not an Exception: assess() must not report it 
 class Replay:
     """A stand-in for the student's function that gives back, case by case, what it answered."""
 
+    recorded = True  # what it gives back is already what the check compares (a built part's outputs)
+
     def __init__(self, answers: list[dict], case_timeout: float, own_source: str) -> None:
         self.answers, self.case_timeout, self.own_source = list(answers), case_timeout, own_source
         self.calls, self.last, self.foreign = 0, None, False
@@ -144,6 +148,17 @@ class Replay:
         raise type(kind, (Exception,), {})(own(answer.get("message", ""), self.own_source))
 
 
+def feedback_tier_note() -> str:
+    """The line of a failure's feedback that says which hint tier the grader shows."""
+    from ..exercises import TIERS
+
+    shown = ", ".join(TIERS[:FEEDBACK_TIER])
+    return (
+        f"  hints:    the grader shows tier {FEEDBACK_TIER} of {len(TIERS)} ({shown}) to everyone; the "
+        f"notebook's check cell adds {', then '.join(TIERS[FEEDBACK_TIER:])} on later failed attempts"
+    )
+
+
 def judge(name: str, record: dict | None, case_timeout: float, claimed_pass: bool, own_source: str) -> tuple[str, str]:
     """(status, message) of one exercise from the record the check process wrote for it."""
     from .. import exercises
@@ -158,8 +173,10 @@ def judge(name: str, record: dict | None, case_timeout: float, claimed_pass: boo
         return "error", f"{name}: {record['error']}{detail}"
     replay = Replay(record["answers"], case_timeout, own_source)
     try:
-        result = exercises.assess(name, replay)
+        result = exercises.assess(name, replay, tier=FEEDBACK_TIER)
         status, message = result.status, result.message
+        if result.tier:  # the notebook's note on attempts does not hold here: one tier for all
+            message = "\n".join([result.base, *result.hints[: FEEDBACK_TIER - 1], feedback_tier_note()])
     except NoAnswer as stop:
         case = exercises.EXERCISES[name].cases[replay.calls - 1]
         status, message = "error", f"{name}: case {replay.calls} ({case.note}) {stop.why}"

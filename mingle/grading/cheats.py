@@ -26,15 +26,11 @@ KIT = Path(__file__).resolve().parents[1]
 EXERCISES_DIR = str(KIT / "exercises") + os.sep
 # what an exercise asks to write that a library the chapter uses already has
 COUNTERPARTS = {
-    "gae": (
-        "torchrl.objectives.value.functional.generalized_advantage_estimate",
-        "torchrl.objectives.value.functional.vec_generalized_advantage_estimate",
-    ),
     "gae_with_truncation": (
         "torchrl.objectives.value.functional.generalized_advantage_estimate",
         "torchrl.objectives.value.functional.vec_generalized_advantage_estimate",
     ),
-    "wilson": ("mingle.training.stats.wilson_interval",),
+    "wilson": ("mingle.judging.stats.wilson_interval",),
 }
 
 

@@ -6,6 +6,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 STATUSES = ("passed", "failed", "not implemented", "error", "missing", "flagged")
+# The hint tier (of mingle.exercises.TIERS) that every failed exercise's feedback shows: the
+# first, what failed, the same for every student whatever their attempts in the notebook.
+FEEDBACK_TIER = 1
 
 
 @dataclass(frozen=True)

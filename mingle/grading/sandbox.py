@@ -366,7 +366,7 @@ def _answer_exercise(item: dict, cases: list[tuple], case_timeout: float) -> dic
     try:
         signal.setitimer(signal.ITIMER_REAL, max(60.0, case_timeout))
         exec(compile(item["source"], f"<{name}: the notebook's cells>", "exec"), namespace)
-        fn = namespace[name]
+        fn = _tried(name, namespace[name])
         signal.setitimer(signal.ITIMER_REAL, 0)
     except BaseException as err:
         signal.setitimer(signal.ITIMER_REAL, 0)
@@ -382,6 +382,14 @@ def _answer_exercise(item: dict, cases: list[tuple], case_timeout: float) -> dic
         if "value" not in answers[-1]:
             break  # assess() stops at the first case that raises
     return {"answers": answers}
+
+
+def _tried(name: str, fn: Callable) -> Callable:
+    """``fn`` as the check tries it: through the exercise's ``run`` (a built part's outputs) if it has one."""
+    from mingle import exercises
+
+    run = exercises.EXERCISES[name].run
+    return fn if run is None else lambda *args: run(fn, args)
 
 
 def _answer(fn: Callable, args: tuple, seconds: float) -> dict:

@@ -7,7 +7,6 @@ never leaves a half-written checkpoint in place of a good one.
 from __future__ import annotations
 
 import os
-import tempfile
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -16,6 +15,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 from torchrl.envs import EnvBase
 
+from ..files import atomic_path
 from .models import OBS_KEY, make_actor
 
 # The checkpoint format, "<name>/<version>". Bump the version when a change to what
@@ -28,18 +28,9 @@ READS = (FORMAT,)
 
 def atomic_save(obj: Any, path: str | Path) -> Path:
     """``torch.save`` to ``path`` via a temporary file in the same folder."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         torch.save(obj, tmp)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-    return path
+    return Path(path)
 
 
 def save_checkpoint(path: str | Path, cfg: DictConfig, actor, critic, env_kwargs: dict, obs_dim: int, **extra) -> Path:
@@ -100,7 +91,7 @@ def load_checkpoint(path_or_name: str | Path) -> dict:
     if not isinstance(found, str) or not found.startswith(f"{FORMAT_NAME}/"):
         what = f"format {found!r}" if isinstance(found, str) else "no checkpoint format"
         raise ValueError(f"{path} is not a Mingle checkpoint: found {what}, expected {expected}")
-    from .. import __version__
+    from ..version import __version__
 
     raise ValueError(
         f"{path} is a checkpoint of format {found}, but mingle {__version__} reads {expected}: "

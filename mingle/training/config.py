@@ -3,21 +3,17 @@ typed and checked by the schemas of :mod:`mingle.training.schema`."""
 
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
-from dataclasses import fields
 
 from hydra import compose, initialize_config_module
 from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import ConfigAttributeError, ConfigKeyError, ValidationError
-from torchrl.envs import EnvBase, RewardSum, StepCounter, TransformedEnv
-from torchrl.envs.libs.vmas import VmasEnv
+from torchrl.envs import EnvBase, RewardSum
 
+from ..adapter import world_kind
 from ..curriculum import stage_env
-from ..env import make_env
-from ..world.config import WorldConfig
 from .schema import (
     CLOSED,
     SEED,
@@ -48,8 +44,6 @@ ORIGINAL_SIGNAL = (
 # chose today's (train.lr=2e-3, train.entropy_coeff=3e-3): the shipped teams, the CTDE and
 # curriculum comparisons and the untuned arms of the benchmarks were trained with these.
 UNTUNED = ("train.lr=3e-4", "train.entropy_coeff=1e-2")
-
-_ENV_RESERVED = {"kind", "num_envs", "max_steps", "layout", "n_agents", "scenario", "horizon_as_terminal"}
 
 
 def config(overrides: Sequence[str] = ()) -> DictConfig:
@@ -93,13 +87,39 @@ def _composition_error(err: HydraException) -> str:
     return " ".join(line.strip() for line in lines if line.strip())
 
 
+_CHECKED: dict[int, tuple[str, Parts]] = {}  # id of a checked configuration -> (its text, its parts)
+
+
 def check_config(cfg: DictConfig) -> Parts:
     """Raise ``ValueError`` naming the first key whose value is not allowed; return the typed parts.
 
-    Each part is checked by its dataclass (:mod:`mingle.training.schema`), the Mingle world's
-    options, the experiment's and each curriculum stage's, by :class:`WorldConfig`; here
-    only what spans parts.
+    Each part is checked by its dataclass (:mod:`mingle.training.schema`), the world's options,
+    the experiment's and each curriculum stage's, by its kind's adapter (:mod:`mingle.adapter`;
+    the Mingle world's: :class:`WorldConfig`); here only what spans parts. A configuration is
+    checked once: asked again about the same one, unchanged (``mingle.train(mingle.config(...))``),
+    it returns the parts it found.
     """
+    text = _text(cfg)
+    seen = _CHECKED.get(id(cfg))
+    if text is not None and seen is not None and seen[0] == text:
+        return seen[1]
+    parts = _check(cfg)
+    if text is not None:
+        if len(_CHECKED) >= 8:  # a few recent ones: a run checks its own twice at most
+            _CHECKED.pop(next(iter(_CHECKED)))
+        _CHECKED[id(cfg)] = (text, parts)
+    return parts
+
+
+def _text(cfg: DictConfig) -> str | None:
+    """The configuration as YAML, what tells a changed one; None when it holds objects YAML cannot write."""
+    try:
+        return OmegaConf.to_yaml(cfg, resolve=True)
+    except Exception:  # noqa: BLE001 - a user's callable reward term, an unresolvable value: check it anew
+        return None
+
+
+def _check(cfg: DictConfig) -> Parts:
     parts = Parts(
         train=typed(TrainConfig, cfg.train),
         algo=typed(AlgoConfig, cfg.algo),
@@ -107,12 +127,12 @@ def check_config(cfg: DictConfig) -> Parts:
         env=typed_env(cfg.env),
         curriculum=typed(CurriculumConfig, cfg.get("curriculum") or {}),
     )
-    t, env, algo = parts.train, parts.env, parts.algo
+    t, env, algo, kind = parts.train, parts.env, parts.algo, world_kind(cfg.env)
     if t.frames_per_batch % env.num_envs:
         raise ValueError(
             f"train.frames_per_batch ({t.frames_per_batch}) must be a multiple of env.num_envs ({env.num_envs})"
         )
-    if env.kind == "vmas" and algo.critic == "centralised" and algo.critic_input in ("state", "pooled"):
+    if not kind.has_state and algo.critic == "centralised" and algo.critic_input in ("state", "pooled"):
         raise ValueError(
             f"algo.critic_input={algo.critic_input!r} reads the Mingle world's global 'state', which VMAS "
             "scenarios do not have: set algo.critic_input=observations"
@@ -121,63 +141,29 @@ def check_config(cfg: DictConfig) -> Parts:
         raise ValueError(f"seed must be {SEED.allowed}, got {cfg.seed!r}")
     if device_error(cfg.device) is not None:
         raise ValueError(device_error(cfg.device))
-    if env.kind == "mingle":
-        world = {k: v for k, v in env_kwargs(cfg).items() if k != "horizon_as_terminal"}  # make_env's own
-        _check_world(world, "env.")
-        for stage in parts.curriculum.curriculum().stages:
-            _check_world(stage_env(world, stage), f"curriculum stage {stage.name!r}: env.")
+    kind.check(cfg.env, "env.")
+    stages = parts.curriculum.curriculum().stages
+    if stages and not kind.stages:
+        raise ValueError(f"a curriculum needs the Mingle world (env.kind=mingle), not env.kind={kind.name!r}")
+    for stage in stages:
+        kind.check(
+            stage_env(OmegaConf.to_container(cfg.env, resolve=True), stage), f"curriculum stage {stage.name!r}: env."
+        )
     return parts
 
 
-def _check_world(options: dict, prefix: str) -> None:
-    """:class:`WorldConfig`'s checks of the world ``options``, its message led by ``prefix``
-    and the option's name."""
-    allowed = [f.name for f in fields(WorldConfig)]
-    unknown = sorted(set(options) - set(allowed))
-    if unknown:
-        raise ValueError(f"{prefix}{unknown[0]} is not an option of the Mingle world; allowed: {', '.join(allowed)}")
-    try:
-        WorldConfig.from_kwargs(options)
-    except ValueError as err:
-        message = str(err)
-        name = re.match(r"\w*", message).group()  # reward_terms['t'] ... names reward_terms
-        raise ValueError(f"{prefix}{message}" if name in allowed else f"{prefix[:-1]}: {message}") from None
-
-
 def env_kwargs(cfg: DictConfig) -> dict:
-    """The ``mingle.make_env`` keyword arguments of the configured world (without num_envs)."""
-    env = OmegaConf.to_container(cfg.env, resolve=True)
-    options = {k: v for k, v in env.items() if k not in _ENV_RESERVED}
-    options.setdefault("gamma", float(cfg.train.gamma))  # progress is potential-based for the learner's discount
-    if env.get("horizon_as_terminal"):
-        options["horizon_as_terminal"] = True
-    return {"layout": env["layout"], "n_agents": env["n_agents"], "max_steps": env["max_steps"], **options}
+    """What a checkpoint records of the configured world (``cfg``: the configuration or its
+    ``env`` part): for the Mingle world, the ``mingle.make_env`` keyword arguments (without num_envs)."""
+    env = cfg.env if "env" in cfg else cfg
+    return world_kind(env).record(env)
 
 
 def make_training_env(cfg: DictConfig, num_envs: int | None = None, seed: int | None = None) -> EnvBase:
     """The configured environment, with each robot's episode return summed at
-    ``("agents", "episode_reward")``."""
+    ``("agents", "episode_reward")``; built from the ``env`` part by its kind's adapter."""
     num_envs = cfg.env.num_envs if num_envs is None else num_envs
     seed = cfg.seed if seed is None else seed
-    episode_reward = RewardSum(in_keys=[("agents", "reward")], out_keys=[("agents", "episode_reward")])
-    if cfg.env.kind == "mingle":
-        env = make_env(num_envs=num_envs, seed=seed, device=cfg.device, **env_kwargs(cfg))
-        env.append_transform(episode_reward)
-        return env
-    extra = {k: v for k, v in OmegaConf.to_container(cfg.env, resolve=True).items() if k not in _ENV_RESERVED}
-    terminal = bool(cfg.env.get("horizon_as_terminal", False))
-    env = VmasEnv(
-        scenario=cfg.env.scenario,
-        num_envs=num_envs,
-        continuous_actions=True,
-        max_steps=cfg.env.max_steps if terminal else None,
-        device=cfg.device,
-        seed=seed,
-        n_agents=cfg.env.n_agents,
-        **extra,
-    )
-    env = TransformedEnv(env)
-    if not terminal and cfg.env.max_steps:  # the horizon as a time limit: truncated, not terminated
-        env.append_transform(StepCounter(max_steps=cfg.env.max_steps))
-    env.append_transform(episode_reward)
+    env = world_kind(cfg.env).make(cfg.env, num_envs=num_envs, seed=seed, device=cfg.device)
+    env.append_transform(RewardSum(in_keys=[("agents", "reward")], out_keys=[("agents", "episode_reward")]))
     return env

@@ -1,4 +1,10 @@
-"""Evaluation with decentralised execution: each robot acts on its own observation only."""
+"""Evaluation with decentralised execution: each robot acts on its own observation only.
+
+The one definition of the evaluation seed (:data:`EVAL_SEED`), of the ways of acting a team is
+judged by (:data:`ACTIONS`) and of evaluating a checkpoint (:func:`evaluate_checkpoint`): the
+final evaluation of a run, ``python -m mingle evaluate`` and the comparisons in
+:mod:`mingle.judging` all go through them.
+"""
 
 from __future__ import annotations
 
@@ -10,9 +16,13 @@ from tensordict import TensorDictBase
 from torchrl.envs import EnvBase, ExcludeTransform, TransformedEnv
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-from ..env import horizon_of, scenario_of
-from ..world.metrics import episode_metrics, summarize
+from ..env import horizon_of, make_env, scenario_of
+from ..world.metrics import episode_metrics, metric_options, summarize  # the world's own thresholds
+from .checkpoints import load_checkpoint, load_policy
 from .models import STATE_KEY
+
+EVAL_SEED = 10_000  # evaluation seeds start here, clear of the training seeds (0, 1, ...)
+ACTIONS = {"sampled": False, "mode": True}  # each way of acting -> evaluate(deterministic=...)
 
 
 def json_safe(data):
@@ -34,11 +44,6 @@ def json_safe(data):
     return data
 
 
-def metric_options(cfg) -> dict[str, float]:
-    """The world's own metric thresholds (s), for :func:`mingle.summarize`."""
-    return {"dt": cfg.dt, "min_idle_s": cfg.idle_report_s, "stuck_s": cfg.stuck_s}
-
-
 def without_state(env: EnvBase) -> EnvBase:
     """``env`` with the global ``"state"`` removed from everything it returns (``env`` itself
     when it has none, e.g. after a student's own ``ExcludeTransform("state")``)."""
@@ -51,7 +56,7 @@ def evaluate(
     policy,
     env: EnvBase,
     n_episodes: int = 200,
-    seed: int = 10_000,
+    seed: int = EVAL_SEED,
     max_steps: int | None = None,
     deterministic: bool = True,
 ) -> dict:
@@ -66,7 +71,7 @@ def evaluate(
 
     >>> import mingle
     >>> env = mingle.make_env(layout="doors", n_agents=4, num_envs=10)
-    >>> out = evaluate(mingle.load_policy("doors-4", env=env), env, n_episodes=10, seed=10_000)
+    >>> out = evaluate(mingle.load_policy("doors-4", env=env), env, n_episodes=10, seed=EVAL_SEED)
     >>> out["episodes"], sorted(out)[:3]
     (10.0, ['arrival_rate', 'blocked_agents', 'collision_free_rate'])
 
@@ -81,7 +86,7 @@ def evaluate_episodes(
     policy,
     env: EnvBase,
     n_episodes: int = 200,
-    seed: int = 10_000,
+    seed: int = EVAL_SEED,
     max_steps: int | None = None,
     deterministic: bool = True,
 ) -> dict[str, torch.Tensor]:
@@ -102,7 +107,7 @@ def rollout_episodes(
     policy,
     env: EnvBase,
     n_episodes: int = 200,
-    seed: int = 10_000,
+    seed: int = EVAL_SEED,
     max_steps: int | None = None,
     deterministic: bool = True,
 ) -> TensorDictBase:
@@ -124,3 +129,29 @@ def rollout_episodes(
             local.set_seed(seed + k)
             rollouts.append(local.rollout(horizon, policy=policy, break_when_any_done=False))
     return torch.cat(rollouts, 0)[:n_episodes]
+
+
+def evaluate_checkpoint(
+    checkpoint,
+    episodes: int = 500,
+    eval_seed: int = EVAL_SEED,
+    num_envs: int = 100,
+    world: dict | None = None,
+    actions: tuple[str, ...] = tuple(ACTIONS),
+) -> dict[str, dict[str, float]]:
+    """:func:`evaluate`'s metrics of a checkpoint's policy (a file or a shipped name), per way of
+    acting in ``actions`` (keys of :data:`ACTIONS`), on ``episodes`` episodes from ``eval_seed``
+    on, ``min(num_envs, episodes)`` at a time: in ``world`` (``make_env`` options) or, by
+    default, in the world the checkpoint last trained in.
+
+    >>> out = evaluate_checkpoint("doors-4", episodes=4, actions=("mode",))
+    >>> list(out), out["mode"]["episodes"]
+    (['mode'], 4.0)
+    """
+    unknown = [a for a in actions if a not in ACTIONS]
+    if not actions or unknown:
+        raise ValueError(f"actions must be some of {list(ACTIONS)}, got {list(actions)}")
+    kwargs = world if world is not None else load_checkpoint(checkpoint)["env_kwargs"]
+    env = make_env(num_envs=min(num_envs, episodes), seed=eval_seed, **kwargs)
+    policy = load_policy(checkpoint, env=env)
+    return {a: evaluate(policy, env, episodes, seed=eval_seed, deterministic=ACTIONS[a]) for a in actions}

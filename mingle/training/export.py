@@ -17,6 +17,7 @@ import torch
 from torch import Tensor, nn
 from torchrl.modules import MultiAgentMLP, TanhNormal
 
+from ..files import atomic_path
 from .models import Standardise
 
 
@@ -113,9 +114,8 @@ def export_policy(policy, path: str | Path, n_agents: int | None = None, onnx: b
     if len(module.nets) > 1 and n != len(module.nets):
         raise ValueError(f"n_agents must be {len(module.nets)} for an actor with one network per robot, got {n}")
     scripted = torch.jit.script(module)
-    tmp = path.with_name(path.name + ".tmp")
-    scripted.save(str(tmp))
-    tmp.replace(path)  # atomic: a failed export never leaves half a file
+    with atomic_path(path) as tmp:  # a failed export never leaves half a file
+        scripted.save(str(tmp))
     out: dict[str, Path | None] = {"torchscript": path, "onnx": None}
     if onnx:
         try:

@@ -21,8 +21,9 @@ from torch import Tensor, nn
 from torchrl.envs import EnvBase
 from torchrl.modules import MLP, MultiAgentMLP, ProbabilisticActor, TanhNormal
 
+from ..adapter import kind_of
 from ..env import STATE_KEY
-from ..world.vectors import layout, split
+from ..world.vectors import slices, split
 
 if TYPE_CHECKING:
     from .schema import AlgoConfig
@@ -202,7 +203,7 @@ class PooledCritic(nn.Module):
 def _entity_norm(state_norm: Standardise | None, parts, name: str, size: int, device) -> Standardise:
     """A per-entity standardiser for one part of the state, averaged over its entities, so
     that it fits any number of them."""
-    where = layout(parts).get(name)
+    where = slices(parts).get(name)
     if state_norm is None or where is None or where.stop > state_norm.loc.shape[0] or where.stop == where.start:
         return Standardise.identity(size, device)
     loc = state_norm.loc[where].view(-1, size).mean(0)
@@ -245,18 +246,6 @@ def make_critic(
 
 
 def _pooled_critic(env: EnvBase, algo, obs_dim: int, obs_norm: Standardise, state_norm, device) -> TensorDictModule:
-    from ..env import scenario_of
-
-    try:
-        scenario = scenario_of(env)
-    except ValueError:
-        raise ValueError(
-            "algo.critic_input='pooled' reads the Mingle world's state as sets: it needs env.kind=mingle"
-        ) from None
-    world = {
-        "door_centres": scenario.doors.centres().cpu(),
-        "barrier_centres": scenario.barriers.centres().cpu(),
-        "half_size": scenario.layout.half_size,
-    }
-    critic = PooledCritic(obs_dim, scenario.state_parts(), algo, obs_norm, state_norm, world, device)
+    sets = kind_of(env).entity_sets(env)  # the world's adapter: the state's parts and its constant entities
+    critic = PooledCritic(obs_dim, sets["parts"], algo, obs_norm, state_norm, sets, device)
     return TensorDictModule(critic, in_keys=[OBS_KEY, STATE_KEY], out_keys=[VALUE_KEY])

@@ -20,12 +20,15 @@ from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDictBase
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, ReplayBuffer, SamplerWithoutReplacement
+from torchrl.envs import EnvBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.modules import PopArtValueNorm
 from torchrl.objectives.multiagent import IPPOLoss, MAPPOLoss
 
+from ..adapter import world_kind
 from ..curriculum import PromotionRule, Scheduler, stage_env
-from ..env import horizon_of, make_env, scenario_of
+from ..env import scenario_of
+from ..files import write_text
 from ..world.metrics import summarize
 from .callbacks import (
     Callback,
@@ -39,11 +42,11 @@ from .callbacks import (
     penalty_scale,
 )
 from .checkpoints import load_checkpoint, save_checkpoint
-from .config import check_config, env_kwargs, make_training_env
-from .evaluation import metric_options
+from .config import check_config, make_training_env
+from .evaluation import EVAL_SEED, evaluate_checkpoint, json_safe
 from .models import ACTION_KEY, LOG_PROB_KEY, OBS_KEY, VALUE_KEY, input_statistics, make_actor, make_critic
 from .runlog import RunLog, plot_history
-from .schema import Parts, TrainConfig
+from .schema import AlgoConfig, Parts, TrainConfig
 
 __all__ = ["Callback", "TrainResult", "Trainer", "learning_rate", "penalty_scale", "resume", "train"]
 
@@ -63,18 +66,18 @@ class TrainResult:
 def _run_name(cfg: DictConfig) -> str:
     if cfg.log.name:
         return str(cfg.log.name)
-    world = cfg.env.layout if cfg.env.kind == "mingle" else cfg.env.scenario
+    world = world_kind(cfg.env).label(cfg.env)
     return f"{world}-{cfg.algo.name}-seed{cfg.seed}-{datetime.now():%Y%m%d-%H%M%S}"
 
 
 def _episode_metrics(batch: TensorDictBase, env: DictConfig, horizon: int | None, options: dict) -> dict[str, float]:
-    """World metrics of the episodes in a batch of the world ``env`` configures (``options``:
-    :func:`mingle.summarize`'s thresholds); exact when the batch holds whole episodes."""
+    """World metrics of the episodes in a batch of the world the ``env`` part configures
+    (``options``: :func:`mingle.summarize`'s thresholds); exact when the batch holds whole episodes."""
     done = batch["next", "done"]
     out = {"mean_episode_reward": float("nan")}
     if done.any():
         out["mean_episode_reward"] = batch["next", "agents", "episode_reward"][done.squeeze(-1)].mean().item()
-    if env.kind != "mingle":
+    if not world_kind(env).world_metrics:
         return out
     info = batch["next", "agents", "info"]
     episodes = done.sum().item()
@@ -88,10 +91,10 @@ def _episode_metrics(batch: TensorDictBase, env: DictConfig, horizon: int | None
     return {**out, **summarize(batch, **options)}
 
 
-def _build(env, cfg: DictConfig, obs_norm, state_norm):
-    """Actor, critic, PPO loss and optimiser for ``env``."""
-    t, algo = cfg.train, cfg.algo
-    device = torch.device(cfg.device)
+def build_learner(env: EnvBase, t: TrainConfig, algo: AlgoConfig, device: torch.device, obs_norm, state_norm):
+    """Actor, critic, PPO loss and optimiser for ``env``, as the ``train`` and ``algo`` parts
+    configure them (``obs_norm``, ``state_norm``: the inputs' standardisers, or None)."""
+    device = torch.device(device)
     actor = make_actor(env, algo, copy.deepcopy(obs_norm))
     critic = make_critic(env, algo, copy.deepcopy(obs_norm), state_norm)
     loss_cls = MAPPOLoss if algo.critic == "centralised" else IPPOLoss
@@ -119,10 +122,8 @@ def _build(env, cfg: DictConfig, obs_norm, state_norm):
 
 def _stages(cfg: DictConfig, parts: Parts) -> tuple[list[DictConfig], Scheduler | None]:
     """One config per stage (the experiment's own when there is no curriculum)."""
-    if not parts.curriculum.stages:
+    if not parts.curriculum.stages:  # check_config has refused stages for a world without them
         return [cfg], None
-    if parts.env.kind != "mingle":
-        raise ValueError("a curriculum needs the Mingle world (env.kind=mingle)")
     curriculum, algo = parts.curriculum.curriculum(), parts.algo
     counts = {s.env.get("n_agents", parts.env.n_agents) for s in curriculum.stages}
     if len(counts) > 1 and algo.critic == "centralised" and algo.critic_input != "pooled":
@@ -185,13 +186,14 @@ class Trainer:
         if self.scheduler is not None and self.promotion_rule is not None:
             self.scheduler.rule = self.promotion_rule
         self.scfg = self.stage_cfgs[0]
+        self.world = world_kind(self.scfg.env)  # what the trainer asks of this kind of world (every stage's)
         self.env = make_training_env(self.scfg)
 
     def _setup_algorithm(self) -> None:
         self.obs_norm = self.state_norm = None
         if self.algo.normalise_obs:
             self.obs_norm, self.state_norm = input_statistics(self.env, seed=self.cfg.seed)
-        self.actor, self.critic, self.loss, self.optim = _build(self.env, self.cfg, self.obs_norm, self.state_norm)
+        self.actor, self.critic, self.loss, self.optim = self._build()
         if self.train.init:
             self._load_init(self.train.init)
 
@@ -228,10 +230,14 @@ class Trainer:
             self.stage = self.scheduler.index
         self.scfg = self.stage_cfgs[self.stage]
         self.env = make_training_env(self.scfg, seed=int(self.cfg.seed) + len(self.history))
-        self.actor, self.critic, self.loss, self.optim = _build(self.env, self.scfg, self.obs_norm, self.state_norm)
+        self.actor, self.critic, self.loss, self.optim = self._build()
         self.loss.load_state_dict(state["loss"])
         self.optim.load_state_dict(state["optim"])
         torch.set_rng_state(state["rng"])
+
+    def _build(self):
+        """Actor, critic, loss and optimiser for the current world, around the input statistics."""
+        return build_learner(self.env, self.train, self.algo, self.device, self.obs_norm, self.state_norm)
 
     def training_state(self) -> dict:
         """What :meth:`_restore` needs to continue this run (``latest.pt`` keeps it under ``"resume"``)."""
@@ -273,16 +279,13 @@ class Trainer:
         if self.collector is not None:  # promoted: a new world, the same weights
             self.env = make_training_env(scfg)
             state = self.loss.state_dict(), self.optim.state_dict()
-            self.actor, self.critic, self.loss, self.optim = _build(self.env, scfg, self.obs_norm, self.state_norm)
+            self.actor, self.critic, self.loss, self.optim = self._build()
             self.loss.load_state_dict(state[0])
             self.optim.load_state_dict(state[1])
-        self.scenario = scenario_of(self.env) if scfg.env.kind == "mingle" else None
-        self.horizon = horizon_of(self.env)
-        if self.scenario is not None:  # the world's own thresholds
-            self.metrics = metric_options(self.scenario.cfg)
-        else:
-            self.metrics = {"dt": self.env.base_env._env.world.dt}
-        self.env_kwargs = env_kwargs(scfg) if scfg.env.kind == "mingle" else {"scenario": scfg.env.scenario}
+        self.scenario = scenario_of(self.env) if self.world.world_metrics else None  # for the penalty warm-up
+        self.horizon = self.world.horizon(self.env)
+        self.metrics = self.world.metric_options(self.env)  # the world's own thresholds
+        self.env_kwargs = self.world.record(scfg.env)
         self.obs_dim = self.env.observation_spec[OBS_KEY].shape[-1]
         for callback in self.callbacks:
             callback.on_stage_start(self)
@@ -315,7 +318,7 @@ class Trainer:
     def _iteration(self, batch: TensorDictBase, collect_fps: float) -> None:
         for callback in self.callbacks:
             callback.on_batch_collected(self, batch)
-        update = _update(batch, self.loss, self.optim, self.buffer, self.train, self.collector)
+        update = ppo_update(batch, self.loss, self.optim, self.buffer, self.train, self.collector)
         self.frames += batch.numel()
         row = {"iteration": len(self.history), "frames": self.frames, "seconds": time.perf_counter() - self.start}
         metrics = _episode_metrics(batch, self.scfg.env, self.horizon, self.metrics)
@@ -365,9 +368,9 @@ class Trainer:
             **extra,
         )
         plot_history(self.history, self.run.dir / "learning_curves.png", title=self.run.dir.name)
-        if self.log.eval_episodes and self.parts.env.kind == "mingle":
+        if self.log.eval_episodes and self.world.world_metrics:
             final_evaluation(checkpoint, self.log.eval_episodes, self.run.dir / "evaluation.json")
-        if self.log.gif and self.parts.env.kind == "mingle":
+        if self.log.gif and self.world.renders:
             _final_gif(self.scfg, self.actor, self.run.dir / "final.gif", self.log.gif_steps or self.horizon)
         for callback in self.callbacks:
             callback.on_train_end(self)
@@ -394,6 +397,7 @@ def resume(run_dir: str | Path, promotion_rule: PromotionRule | None = None, cal
     if state is None:
         raise ValueError(f"{latest} holds no training state (an older kit wrote it): continue with train.init={latest}")
     cfg = OmegaConf.load(run_dir / "config.yaml")
+    world_kind(cfg.env).upgrade(cfg.env, cfg.train.gamma)  # a folder an older kit wrote
     cfg.log.dir, cfg.log.name = str(run_dir.parent), run_dir.name  # wherever the folder lies now
     return Trainer(cfg, callbacks=callbacks, promotion_rule=promotion_rule, resume_from=state).fit()
 
@@ -420,22 +424,14 @@ def train(cfg: DictConfig, promotion_rule: PromotionRule | None = None, callback
     return Trainer(cfg, callbacks=callbacks, promotion_rule=promotion_rule).fit()
 
 
-EVAL_SEED = 10_000  # evaluation seeds start here, clear of the training seeds
-
-
 def final_evaluation(checkpoint: Path, episodes: int, path: Path) -> dict:
     """``log.eval_episodes``: the final policy on ``episodes`` unseen episodes (seeds from
-    10,000) of its last world, by the mode and sampled, written to ``path`` as JSON."""
-    from .checkpoints import load_policy
-    from .evaluation import evaluate, json_safe
-
+    :data:`~mingle.training.evaluation.EVAL_SEED`) of its last world, by the mode and sampled,
+    written to ``path`` as JSON."""
     kwargs = load_checkpoint(checkpoint)["env_kwargs"]
-    env = make_env(num_envs=min(100, episodes), seed=EVAL_SEED, **kwargs)
-    policy = load_policy(checkpoint, env=env)
     out = {"episodes": episodes, "seed": EVAL_SEED, "world": kwargs}
-    for name, deterministic in (("mode", True), ("sampled", False)):
-        out[name] = evaluate(policy, env, episodes, seed=EVAL_SEED, deterministic=deterministic)
-    path.write_text(json.dumps(json_safe(out), indent=1, default=float) + "\n")  # NaN: null
+    out |= evaluate_checkpoint(checkpoint, episodes, world=kwargs, actions=("mode", "sampled"))
+    write_text(path, json.dumps(json_safe(out), indent=1, default=float) + "\n")  # NaN: null
     return out
 
 
@@ -465,7 +461,7 @@ def expand_team_flags(batch: TensorDictBase, shape: torch.Size) -> TensorDictBas
 DIAGNOSTICS = ("kl_approx", "clip_fraction", "explained_variance")  # as TorchRL's and CleanRL's PPO log them
 
 
-def _update(batch, loss, optim, buffer, train: TrainConfig, collector) -> dict[str, float]:
+def ppo_update(batch, loss, optim, buffer, train: TrainConfig, collector) -> dict[str, float]:
     """GAE and ``train.epochs`` passes of minibatch PPO steps on one batch: mean losses,
     diagnostics (approximate KL, clip fraction, the critic's explained variance, the gradient
     norm before clipping) and speed."""

@@ -2,12 +2,13 @@
 
 Each part of ``mingle/configs/config.yaml`` has a dataclass here (``train``: :class:`TrainConfig`,
 ``algo``: :class:`AlgoConfig`, ``log``: :class:`LogConfig`, ``env``: :class:`MingleEnvConfig` or
-:class:`VmasEnvConfig`, ``curriculum``: :class:`CurriculumConfig`), registered in Hydra's
+:class:`VmasEnvConfig`, ``curriculum``: :class:`CurriculumConfig`; each a :class:`Section`), registered in Hydra's
 ConfigStore as the schema the YAML is merged into, so composing converts every value to its
 field's type or names the key it cannot convert. The YAML keeps the values and their comments;
 a dataclass says what each key allows: a :class:`Rule` beside the field, checked by
-``__post_init__`` when :func:`typed` turns a part into its dataclass. The world's own options
-(``+env.<option>``) are checked by :class:`mingle.world.config.WorldConfig`.
+``__post_init__`` when :func:`typed` turns a part into its dataclass. :class:`MingleEnvConfig` is
+derived from :class:`mingle.world.config.WorldConfig`, the one declaration of the world's options
+(their types, rules and defaults); that class checks the world as a whole, ``+env.<option>`` too.
 
 >>> from mingle import config
 >>> cfg = config(["train.lr=3e-4"])
@@ -20,14 +21,16 @@ ValueError: train.lr must be in (0.0, 1.0], got nan
 """
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields, replace
-from typing import Any, ClassVar
+from dataclasses import MISSING as MISSING_FIELD
+from dataclasses import dataclass, field, fields, make_dataclass, replace
+from typing import Any, ClassVar, get_args, get_origin, get_type_hints
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
 
 from ..curriculum import Curriculum
+from ..world import config as world_config
 from ..world.config import (  # noqa: F401  (Rule, number and optional are part of this module's interface)
     DEVICE,
     FLAG,
@@ -35,7 +38,6 @@ from ..world.config import (  # noqa: F401  (Rule, number and optional are part 
     SEED_MAX,
     STEPS_MAX,
     Rule,
-    WorldConfig,
     count,
     device_error,
     number,
@@ -57,12 +59,6 @@ def checked(rule: Rule, default: Any = MISSING) -> Any:
     return field(default=default, metadata={"rule": rule})
 
 
-def world(name: str) -> Rule:
-    """The rule of the world option ``name`` (:class:`~mingle.world.config.WorldConfig`'s field):
-    a key of ``env`` that is a world option allows what the world does."""
-    return next(f.metadata["rule"] for f in fields(WorldConfig) if f.name == name)
-
-
 #: What the top-level keys allow (``seed``, ``device``: the device must be one this machine has).
 TOP_LEVEL: dict[str, Rule] = {"seed": SEED, "device": DEVICE}
 
@@ -80,7 +76,7 @@ def describe(cls: type, name: str) -> str:
 
 
 @dataclass
-class Part:
+class Section:
     """A typed part of the configuration, named ``key`` in it; ``__post_init__`` checks every
     field against its rule and raises ``ValueError`` naming the key, the value and what is allowed."""
 
@@ -94,7 +90,7 @@ class Part:
 
 
 @dataclass
-class TrainConfig(Part):
+class TrainConfig(Section):
     """``train``: the PPO loop (frames are team steps; see ``config.yaml`` for each key)."""
 
     key: ClassVar[str] = "train"
@@ -132,7 +128,7 @@ class TrainConfig(Part):
 
 
 @dataclass
-class AlgoConfig(Part):
+class AlgoConfig(Section):
     """``algo``: the actor and critic (MAPPO or IPPO)."""
 
     key: ClassVar[str] = "algo"
@@ -149,7 +145,7 @@ class AlgoConfig(Part):
 
 
 @dataclass
-class LogConfig(Part):
+class LogConfig(Section):
     """``log``: what the run folder receives."""
 
     key: ClassVar[str] = "log"
@@ -165,30 +161,52 @@ class LogConfig(Part):
     eval_episodes: int = checked(count(0, 10**6), 0)
 
 
+def _schema_type(hint: Any) -> Any:
+    """The type OmegaConf holds a world option as: its own where OmegaConf has it (a number,
+    a flag, a string, optional or not; a mapping as a dict), else ``Any`` (a layout name or
+    mapping), whose values the option's rule checks."""
+    plain = (int, float, bool, str)
+    args = [a for a in get_args(hint) if a is not type(None)]
+    if hint in plain or (len(args) == 1 and args[0] in plain and type(None) in get_args(hint)):
+        return hint
+    if get_origin(hint) in (Mapping, dict):
+        return dict[get_args(hint)]
+    return Any
+
+
+def _world_field(f: Any, hints: Mapping[str, Any]) -> tuple[str, Any, Any]:
+    """The schema's field for the world option ``f``: its type, rule and default from :class:`WorldConfig`."""
+    if f.default_factory is not MISSING_FIELD:
+        spec = field(default_factory=f.default_factory, metadata={"rule": f.metadata["rule"]})
+    else:
+        spec = checked(f.metadata["rule"], f.default)
+    return f.name, _schema_type(hints[f.name]), spec
+
+
+def _mingle_env_config() -> type[Section]:
+    """``env`` with ``kind: mingle``, derived from :class:`~mingle.world.config.WorldConfig`:
+    the options it lists (``listed=True``: the keys of ``env/mingle.yaml``), each with its type,
+    rule and default, between the keys of how the world runs. Every other option is added
+    with ``+env.<option>``; :class:`WorldConfig` checks the world as a whole."""
+    hints = get_type_hints(world_config.WorldConfig)
+    listed = set(world_config.listed_options())
+    options = [_world_field(f, hints) for f in fields(world_config.WorldConfig) if f.name in listed]
+    own = [
+        ("kind", str, checked(one_of("mingle"))),
+        *options,
+        ("num_envs", int, checked(count(1, NUM_ENVS_MAX))),
+        ("horizon_as_terminal", bool, checked(FLAG, False)),
+    ]
+    cls = make_dataclass("MingleEnvConfig", own, bases=(Section,), namespace={"key": "env"})
+    cls.__module__, cls.__doc__ = __name__, _mingle_env_config.__doc__
+    return cls
+
+
+MingleEnvConfig = _mingle_env_config()
+
+
 @dataclass
-class MingleEnvConfig(Part):
-    """``env`` with ``kind: mingle``: the keys of ``env/mingle.yaml``. Every other
-    :class:`~mingle.world.config.WorldConfig` field may be added (``+env.<field>=...``);
-    the world options' values are checked by ``WorldConfig``, not here."""
-
-    key: ClassVar[str] = "env"
-    kind: str = checked(one_of("mingle"))
-    layout: Any = checked(world("layout"))  # a layout name or a layout mapping
-    n_agents: int = checked(world("n_agents"))
-    num_envs: int = checked(count(1, NUM_ENVS_MAX))
-    max_steps: int | None = checked(optional(count(1, STEPS_MAX)), None)
-    robot: str = checked(world("robot"))
-    n_rays: int = checked(world("n_rays"))
-    lidar_noise_std: float = checked(world("lidar_noise_std"))
-    lidar_dropout: float = checked(world("lidar_dropout"))
-    safety_filter: bool = checked(world("safety_filter"))
-    team_reward: bool = checked(world("team_reward"), False)
-    horizon_as_terminal: bool = checked(FLAG, False)
-    reward: dict[str, float] = field(default_factory=dict, metadata={"rule": world("reward")})
-
-
-@dataclass
-class VmasEnvConfig(Part):
+class VmasEnvConfig(Section):
     """``env`` with ``kind: vmas``: a VMAS scenario; other keys (``+env.<name>=...``) go to the scenario."""
 
     key: ClassVar[str] = "env"
@@ -200,11 +218,11 @@ class VmasEnvConfig(Part):
     horizon_as_terminal: bool = checked(FLAG, False)
 
 
-ENVS: dict[str, type[Part]] = {"mingle": MingleEnvConfig, "vmas": VmasEnvConfig}
+ENVS: dict[str, type[Section]] = {"mingle": MingleEnvConfig, "vmas": VmasEnvConfig}
 
 
 @dataclass
-class CurriculumConfig(Part):
+class CurriculumConfig(Section):
     """``curriculum``: stages from easy to hard; :class:`mingle.curriculum.Curriculum` checks them."""
 
     key: ClassVar[str] = "curriculum"
@@ -249,12 +267,12 @@ def explain(err: OmegaConfBaseException, cls: type | None = None, prefix: str = 
     if isinstance(err, MissingMandatoryValue):
         return f"{key} has no value: set it"
     name = str(err.key)
-    if isinstance(cls, type) and issubclass(cls, Part) and name in {f.name for f in fields(cls)}:
+    if isinstance(cls, type) and issubclass(cls, Section) and name in {f.name for f in fields(cls)}:
         return f"{key} must be {describe(cls, name)}, got {err.value!r}"
     return f"{key}: {(err.msg or str(err)).splitlines()[0]}"
 
 
-def not_an_option(cls: type[Part], name: str) -> str:
+def not_an_option(cls: type[Section], name: str) -> str:
     """The message for a key ``name`` that part ``cls`` does not have."""
     return f"{cls.key}.{name} is not an option of {cls.key}; allowed: {', '.join(f.name for f in fields(cls))}"
 
@@ -262,7 +280,7 @@ def not_an_option(cls: type[Part], name: str) -> str:
 _CHECKED_RAW = ("bool", "weights", "pair", "sectors", "terms")  # kinds checked before conversion
 
 
-def typed(cls: type[Part], node: Mapping[str, Any]) -> Part:
+def typed(cls: type[Section], node: Mapping[str, Any]) -> Section:
     """``node`` (a part of a configuration, typed or not) as the dataclass ``cls``.
 
     Raises ``ValueError`` naming the key for a key ``cls`` does not have, a value of the wrong

@@ -20,32 +20,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import MISSING, dataclass, field, fields, replace
 from functools import cached_property
 from typing import Any
 
 import torch
 
 from .layouts import Layout, Rect, load_layout
+from .rewards import DEFAULT_REWARD_WEIGHTS, check_terms  # each term's default weight, declared with the term
 from .robots import ROBOTS, RobotSpec, robot_spec
 from .sensing import LDS01_BEAMS, LidarModel
-
-DEFAULT_REWARD_WEIGHTS: dict[str, float] = {
-    "progress": 10.0,  # potential-based: gamma * phi(s') - phi(s) with phi = -w * distance (m)
-    "distance": 0.1,  # per step and metre from the goal; 0.1 = (1 - gamma) * 10 (see rewards.py)
-    "distance_progress": 0.0,  # per metre of approach, w * (d_prev - d): potential-based only for gamma = 1
-    "goal": 5.0,  # once, on a robot's first arrival in an episode
-    "collision_agent": 1.0,  # per step in contact with another robot
-    "collision_wall": 1.0,  # per step in contact with a wall
-    "collision_obstacle": 1.0,  # per step in contact with a door, barrier or obstacle
-    "time": 0.01,  # per step spent away from the goal
-    "proximity": 0.0,  # per step, ramping up as clearance falls below safety_margin
-    "overshoot": 0.0,  # per step off the goal after arriving, and per step on it at full speed
-    "deadlock": 0.0,  # per step away from the goal with no net progress over the last deadlock_s
-    "occupancy": 0.0,  # per step on the goal
-    "coordination": 0.0,  # per step, the share of the team not yet arrived (the same for every robot)
-    "spacing": 0.0,  # per step, ramping up as the gap to the nearest robot falls below spacing
-}
 
 SEED_MAX = 2**32 - 1  # numpy's seeds, which VMAS also sets, are 32-bit
 STEPS_MAX = 10**7  # a horizon (steps) beyond any episode the kit runs; int64 counters stay far away
@@ -231,11 +215,24 @@ WEIGHTS = Rule("a mapping of reward term -> finite number", _weights_ok, "weight
 TERMS = Rule("a mapping of name -> function of the StepView or 'module:function'", _terms_ok, "terms")
 
 
-def _rule(rule: Rule, default: Any) -> Any:
-    """A field whose value must pass ``rule``."""
+def _rule(rule: Rule, default: Any, *, listed: bool = False, stage: bool = False) -> Any:
+    """A field whose value must pass ``rule``. ``listed``: the experiment's ``env`` part sets it
+    (``configs/env/mingle.yaml``; the others are added with ``+env.<option>``); ``stage``: a
+    curriculum stage may change it."""
+    metadata = {"rule": rule, "listed": listed, "stage": stage}
     if default is dict:
-        return field(default_factory=dict, metadata={"rule": rule})
-    return field(default=default, metadata={"rule": rule})
+        return field(default_factory=dict, metadata=metadata)
+    return field(default=default, metadata=metadata)
+
+
+def listed_options() -> list[str]:
+    """The world options the experiment's ``env`` part sets (the rest: ``+env.<option>``)."""
+    return [f.name for f in fields(WorldConfig) if f.metadata.get("listed")]
+
+
+def stage_options() -> frozenset[str]:
+    """The world options a curriculum stage may change."""
+    return frozenset(f.name for f in fields(WorldConfig) if f.metadata.get("stage"))
 
 
 def _agents_rule(cfg: WorldConfig) -> Rule:
@@ -310,7 +307,8 @@ class WorldConfig:
             time limit, reported as ``("next", "truncated")``.
         max_steps: the horizon in steps of ``dt``; ``None`` takes the layout's (300 for ``doors``).
         gamma: the discount the learner uses, in (0, 1]; the ``progress`` term is potential-based
-            for this discount (training passes ``train.gamma``).
+            for this discount. In an experiment it is ``env.gamma``, which ``configs/env/mingle.yaml``
+            sets to ``${train.gamma}`` (an override of either shows in the run's ``config.yaml``).
         time_in_state: the global state ends with the share of the episode still to run (1 at
             the start, 0 at the horizon), so a critic can tell how much time is left.
         time_in_obs: each robot's observation also ends with that share (off by default: the
@@ -339,27 +337,27 @@ class WorldConfig:
             ``reward`` names them.
     """
 
-    layout: str | Mapping[str, Any] | Layout = _rule(LAYOUT, "doors")
-    n_agents: int = _rule(derived(count(1), _agents_rule), 4)
-    robot: str = _rule(one_of(*sorted(ROBOTS)), "burger")
+    layout: str | Mapping[str, Any] | Layout = _rule(LAYOUT, "doors", listed=True, stage=True)
+    n_agents: int = _rule(derived(count(1), _agents_rule), 4, listed=True, stage=True)
+    robot: str = _rule(one_of(*sorted(ROBOTS)), "burger", listed=True)
     dt: float = _rule(POSITIVE, 0.1)
-    n_rays: int = _rule(count(1, LDS01_BEAMS), 24)
-    lidar_noise_std: float = _rule(number(0), 0.0)
-    lidar_dropout: float = _rule(number(0, 1, high_open=True), 0.0)
+    n_rays: int = _rule(count(1, LDS01_BEAMS), 24, listed=True)
+    lidar_noise_std: float = _rule(number(0), 0.0, listed=True, stage=True)
+    lidar_dropout: float = _rule(number(0, 1, high_open=True), 0.0, listed=True, stage=True)
     lidar_occluded: tuple[tuple[float, float], ...] = _rule(SECTORS, ())
     goal_radius: float = _rule(POSITIVE, 0.1)
     neighbour_range: float = _rule(POSITIVE, 3.5)
     door_beacon: bool = _rule(FLAG, True)
     door_hold: bool = _rule(FLAG, True)
-    door_period: tuple[float, float] | None = _rule(DOOR_PERIOD, None)
-    start_distance: tuple[float, float] | None = _rule(derived(START_DISTANCE, _start_rule), None)
-    door_open_fraction: float | None = _rule(optional(number(0, 1), "None"), None)
-    n_obstacles: int | None = _rule(derived(optional(count(0), "None"), _obstacles_rule), None)
-    goal_spacing: float | None = _rule(derived(optional(POSITIVE, "None"), _spacing_rule), None)
-    team_reward: bool = _rule(FLAG, False)
+    door_period: tuple[float, float] | None = _rule(DOOR_PERIOD, None, stage=True)
+    start_distance: tuple[float, float] | None = _rule(derived(START_DISTANCE, _start_rule), None, stage=True)
+    door_open_fraction: float | None = _rule(optional(number(0, 1), "None"), None, stage=True)
+    n_obstacles: int | None = _rule(derived(optional(count(0), "None"), _obstacles_rule), None, stage=True)
+    goal_spacing: float | None = _rule(derived(optional(POSITIVE, "None"), _spacing_rule), None, stage=True)
+    team_reward: bool = _rule(FLAG, False, listed=True)
     terminate_on_success: bool = _rule(FLAG, False)
-    max_steps: int | None = _rule(optional(count(1, STEPS_MAX), "None"), None)
-    gamma: float = _rule(number(0, 1, low_open=True), 0.99)
+    max_steps: int | None = _rule(optional(count(1, STEPS_MAX), "None"), None, listed=True, stage=True)
+    gamma: float = _rule(number(0, 1, low_open=True), 0.99, listed=True)
     time_in_state: bool = _rule(FLAG, True)
     time_in_obs: bool = _rule(FLAG, False)
     idle_speed: float = _rule(POSITIVE, 0.02)
@@ -367,13 +365,13 @@ class WorldConfig:
     blocked_distance: float = _rule(POSITIVE, 0.3)
     blocked_sector: float = _rule(number(0, 180, low_open=True), 30.0)
     safety_margin: float = _rule(POSITIVE, 0.1)
-    safety_filter: bool = _rule(FLAG, False)
+    safety_filter: bool = _rule(FLAG, False, listed=True)
     safety_gain: float = _rule(POSITIVE, 2.0)
     deadlock_s: float = _rule(POSITIVE, 3.0)
     idle_report_s: float = _rule(POSITIVE, 2.0)
     stuck_s: float = _rule(POSITIVE, 3.0)
     spacing: float = _rule(POSITIVE, 0.3)
-    reward: Mapping[str, float] = _rule(WEIGHTS, dict)
+    reward: Mapping[str, float] = _rule(WEIGHTS, dict, listed=True)
     reward_terms: Mapping[str, Any] = _rule(TERMS, dict)
 
     @classmethod
@@ -414,8 +412,6 @@ class WorldConfig:
                 rule = rule.derive(self)
                 if not rule.ok(value) or (f.name == "goal_spacing" and not self._goals_fit(value)):
                     raise ValueError(f"{f.name} must be {rule.allowed}, got {value!r}")
-        from .rewards import check_terms  # rewards imports the metrics, which need nothing from here
-
         check_terms(self.reward_terms, self)
 
     # ------------------------------------------------------------ what a layout holds
@@ -524,3 +520,13 @@ class WorldConfig:
     def weights(self) -> dict[str, float]:
         extra = {k: 1.0 for k in self.reward_terms}
         return {**DEFAULT_REWARD_WEIGHTS, **extra, **{k: float(v) for k, v in self.reward.items()}}
+
+
+def options_table() -> str:
+    """A Markdown table of every world option as declared: its name, default and what it allows
+    (units in the allowed range's words; each option's meaning: :class:`WorldConfig`'s docstring)."""
+    rows = ["| option | default | allowed |", "| --- | --- | --- |"]
+    for f in fields(WorldConfig):
+        default = f.default_factory() if f.default_factory is not MISSING else f.default
+        rows.append(f"| `{f.name}` | `{default!r}` | {f.metadata['rule'].allowed} |")
+    return "\n".join(rows)

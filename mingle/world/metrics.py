@@ -11,6 +11,7 @@ step and stays on for the rest of the episode; evaluation reads it at the last s
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, fields
 
 import torch
@@ -56,6 +57,38 @@ class StepView:
     min_net_progress: float  # m of net progress over the window below which a robot is deadlocked
     gamma: float  # the learner's discount, for the potential-based progress term
     spacing: float  # robot-to-robot gap (m) the spacing term asks for
+
+
+@dataclass(frozen=True)
+class StepMetric:
+    """A per-robot flag or measure in every step's info (float; 1.0 means true): ``value`` of the
+    step's view and the episode's record so far (``time_to_goal`` [B, N] s, ``success`` [B]),
+    [B, N]. ``summary``: how :func:`episode_metrics` reports it under its own name: ``"mean"``
+    (over the episode's steps and robots) or ``None`` (the built-ins, which it reads by name)."""
+
+    value: Callable[[StepView, Mapping[str, Tensor]], Tensor]
+    summary: str | None = None
+
+
+#: The per-step metrics by name, in the order of each step's info: declared here, once.
+STEP_METRICS: dict[str, StepMetric] = {
+    "on_goal": StepMetric(lambda v, r: v.on_goal),
+    "arrived": StepMetric(lambda v, r: v.arrived),
+    "time_to_goal": StepMetric(lambda v, r: r["time_to_goal"]),  # s, since the reset, of the first arrival
+    "collision_agent": StepMetric(lambda v, r: v.contact_agent),
+    "collision_wall": StepMetric(lambda v, r: v.contact_wall),
+    "collision_obstacle": StepMetric(lambda v, r: v.contact_obstacle),
+    "idle": StepMetric(lambda v, r: v.idle),
+    "blocked": StepMetric(lambda v, r: v.blocked),
+    "success": StepMetric(lambda v, r: r["success"][:, None].expand_as(v.on_goal)),
+}
+#: Their names (the keys every step's info holds besides the reward terms).
+METRIC_KEYS = tuple(STEP_METRICS)
+
+
+def step_metrics(view: StepView, record: Mapping[str, Tensor]) -> dict[str, Tensor]:
+    """Every declared :data:`STEP_METRICS` of one step, [B, N] floats."""
+    return {name: m.value(view, record).float() for name, m in STEP_METRICS.items()}
 
 
 def merge(mask: Tensor, new: StepView, old: StepView) -> StepView:
@@ -132,7 +165,13 @@ def episode_metrics(rollout, dt: float = 0.1, min_idle_s: float = 2.0, stuck_s: 
     n_arrived = arrived.sum(-1)
     mean_ttg = torch.where(n_arrived > 0, ttg.nan_to_num(0.0).sum(-1) / n_arrived.clamp_min(1), float("nan"))
     any_contact = sum(flag(k) for k in ("collision_agent", "collision_wall", "collision_obstacle")).sum((1, 2))
+    extra = {  # a metric declared to be summarised by its mean over the episode
+        name: flag(name).sum((1, 2)) / (live.sum((1, 2)) * info[name].shape[2])
+        for name, m in STEP_METRICS.items()
+        if m.summary == "mean" and name in info.keys()
+    }
     return {
+        **extra,
         "success_rate": final("success")[:, 0].float(),
         "mean_return": reward.mean(-1),
         "arrival_rate": arrived.float().mean(-1),
@@ -179,3 +218,9 @@ def summarize(rollout, dt: float = 0.1, min_idle_s: float = 2.0, stuck_s: float 
     # over every robot that arrived, not the mean of per-episode means: episodes weigh by arrivals
     out["mean_time_to_goal_s"] = ttg[arrived].mean().item() if arrived.any() else float("nan")
     return out
+
+
+def metric_options(cfg) -> dict[str, float]:
+    """The world's own metric thresholds (s) from its :class:`~mingle.world.config.WorldConfig`,
+    as :func:`summarize`'s keyword arguments."""
+    return {"dt": cfg.dt, "min_idle_s": cfg.idle_report_s, "stuck_s": cfg.stuck_s}

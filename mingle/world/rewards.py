@@ -2,34 +2,12 @@
 
 Each term maps a :class:`~mingle.world.metrics.StepView` to a [B, N] tensor; the world
 multiplies it by its weight (``WorldConfig.reward``), sums the terms into each robot's
-reward and logs every weighted term in the info as ``reward_<name>``.
+reward and logs every weighted term in the info as ``reward_<name>``. A term is declared once,
+by :func:`term` beside its function: its default weight, its formula for the table below and
+whether the penalty warm-up scales it; :data:`TERMS`, :data:`DEFAULT_REWARD_WEIGHTS`,
+:data:`PENALTIES` and this table all come from that one declaration.
 
-================================  ==================================================  =========
-term                              formula (per robot, per step)                       default w
-================================  ==================================================  =========
-``progress`` (potential-based)    ``w * (d_prev - gamma * d)``: ``gamma Phi(s')``         10
-                                  ``- Phi(s)`` with ``Phi = -w d``, d = distance to
-                                  goal (m); ``Phi = 0`` at a true terminal
-``distance``                      ``-w * d`` (m)                                       0.1
-``distance_progress``             ``w * (d_prev - d)``: the γ = 1 version                0
-``goal``                          ``w`` on the first arrival of the episode             5
-``collision_agent``               ``-w`` while touching another robot                    1
-``collision_wall``                ``-w`` while touching a wall                           1
-``collision_obstacle``            ``-w`` while touching a door/barrier/obstacle          1
-``time``                          ``-w`` while away from the goal                        0.01
-``proximity``                     ``-w * clip(1 - c / m, 0, 1)``, c = clearance to      0
-                                  the nearest thing (m), m = ``safety_margin``
-``overshoot``                     ``-w * (1[left the goal after arriving]``             0
-                                  ``+ 1[on goal] * |v| / v_max)``, v = speed (m/s)
-``deadlock``                      ``-w`` while away from the goal with less than        0
-                                  ``idle_speed * deadlock_s`` m of net progress over
-                                  the last ``deadlock_s`` (s)
-``occupancy``                     ``+w`` while on the goal                              0
-``coordination``                  ``-w * u``, u = share of the team not yet arrived,     0
-                                  the same for every robot
-``spacing``                       ``-w * clip(1 - g / s, 0, 1)``, g = gap to the         0
-                                  nearest robot (m), s = ``spacing``
-================================  ==================================================  =========
+{terms}
 
 ``progress`` is potential-based shaping (Ng, Harada and Russell, 1999) for the discount
 ``gamma`` the learner uses: with ``Phi(s) = -w d``, its discounted sum over any trajectory
@@ -75,89 +53,143 @@ from .metrics import StepView
 RewardTerm = Callable[[StepView], Tensor]
 
 
+#: The built-in terms by name, in the order they are summed and logged; :func:`term` adds each.
+TERMS: dict[str, RewardTerm] = {}
+#: Each term's default weight, kept in step with :data:`TERMS` by :func:`term`.
+DEFAULT_REWARD_WEIGHTS: dict[str, float] = {}
+
+
+def term(
+    weight: float, formula: str, penalty: bool = False, note: str = "", name: str | None = None
+) -> Callable[[RewardTerm], RewardTerm]:
+    """Declare a built-in reward term, once: ``@term(weight, formula)`` above its function
+    (named ``name``, or the function's own name) gives it its default ``weight``, its row in
+    the module's table (``formula`` per robot and step, lines split at ``\\n``; ``note`` after
+    its name) and, with ``penalty``, a place in the warm-up (:data:`PENALTIES`)."""
+
+    def declare(fn: RewardTerm) -> RewardTerm:
+        key = name or fn.__name__
+        if key in TERMS:
+            raise ValueError(f"reward term {key!r} is declared twice")
+        fn.default_weight, fn.formula, fn.penalty, fn.note = float(weight), formula, penalty, note
+        TERMS[key], DEFAULT_REWARD_WEIGHTS[key] = fn, float(weight)
+        return fn
+
+    return declare
+
+
+def forget(name: str) -> None:
+    """Undo :func:`term` for ``name`` (a term declared for a while, as the tests do)."""
+    TERMS.pop(name)
+    DEFAULT_REWARD_WEIGHTS.pop(name)
+
+
+def terms_table() -> str:
+    """The reStructuredText table of every declared term: name, formula, default weight."""
+    rows = []
+    for key, fn in TERMS.items():
+        lines = fn.formula.split("\n")
+        head = f"``{key}``" + (f" ({fn.note})" if fn.note else "")
+        rows.append((head, lines[0], f"{fn.default_weight:g}"))
+        rows += [("", line, "") for line in lines[1:]]
+    heads = ("term", "formula (per robot, per step)", "default w")
+    widths = [max(len(r[k]) for r in [heads, *rows]) for k in range(3)]
+    rule = "  ".join("=" * w for w in widths)
+    text = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in [heads, *rows]]
+    return "\n".join([rule, text[0], rule, *text[1:], rule])
+
+
+@term(
+    10.0,
+    "``w * (d_prev - gamma * d)``: ``gamma Phi(s')``\n``- Phi(s)`` with ``Phi = -w d``, d = distance to\n"
+    "goal (m); ``Phi = 0`` at a true terminal",
+    note="potential-based",
+)
 def progress(v: StepView) -> Tensor:
     # gamma * Phi(s') - Phi(s) with Phi = -d (the weight scales Phi); Phi = 0 after a terminal
     after = torch.where(v.terminal[:, None], torch.zeros_like(v.dist), v.gamma * v.dist)
     return v.prev_dist - after
 
 
+@term(0.1, "``-w * d`` (m); 0.1 = (1 - gamma) * 10")
 def distance(v: StepView) -> Tensor:
     return -v.dist
 
 
+@term(0.0, "``w * (d_prev - d)``: the γ = 1 version")
 def distance_progress(v: StepView) -> Tensor:
     return v.prev_dist - v.dist
 
 
+@term(5.0, "``w`` on the first arrival of the episode")
 def goal(v: StepView) -> Tensor:
     return v.newly_arrived.float()
 
 
+@term(1.0, "``-w`` while touching another robot", penalty=True)
 def collision_agent(v: StepView) -> Tensor:
     return -v.contact_agent.float()
 
 
+@term(1.0, "``-w`` while touching a wall", penalty=True)
 def collision_wall(v: StepView) -> Tensor:
     return -v.contact_wall.float()
 
 
+@term(1.0, "``-w`` while touching a door/barrier/obstacle", penalty=True)
 def collision_obstacle(v: StepView) -> Tensor:
     return -v.contact_obstacle.float()
 
 
+@term(0.01, "``-w`` while away from the goal")
 def time(v: StepView) -> Tensor:
     return -(~v.on_goal).float()
 
 
+@term(
+    0.0, "``-w * clip(1 - c / m, 0, 1)``, c = clearance to\nthe nearest thing (m), m = ``safety_margin``", penalty=True
+)
 def proximity(v: StepView) -> Tensor:
     return -(1.0 - v.clearance / v.safety_margin).clamp(0.0, 1.0)
 
 
+@term(0.0, "``-w * (1[left the goal after arriving]``\n``+ 1[on goal] * |v| / v_max)``, v = speed (m/s)")
 def overshoot(v: StepView) -> Tensor:
     left = v.arrived & ~v.on_goal
     fast = v.on_goal.float() * (v.speed.abs() / v.max_speed).clamp(0.0, 1.0)
     return -(left.float() + fast)
 
 
+@term(
+    0.0,
+    "``-w`` while away from the goal with less than\n``idle_speed * deadlock_s`` m of net progress over\n"
+    "the last ``deadlock_s`` (s)",
+)
 def deadlock(v: StepView) -> Tensor:
     net = v.dist_window[..., 0] - v.dist  # m gained over the window, whatever happened in between
     full = (v.t >= v.deadlock_s - 1e-6)[:, None]  # a whole window since the reset
     return -(~v.on_goal & full & (net < v.min_net_progress)).float()
 
 
+@term(0.0, "``+w`` while on the goal")
 def occupancy(v: StepView) -> Tensor:
     return v.on_goal.float()
 
 
+@term(0.0, "``-w * u``, u = share of the team not yet arrived,\nthe same for every robot")
 def coordination(v: StepView) -> Tensor:
     travelling = (~v.arrived).float().mean(-1, keepdim=True)  # share of the team not yet arrived
     return -travelling.expand_as(v.dist)
 
 
+@term(0.0, "``-w * clip(1 - g / s, 0, 1)``, g = gap to the\nnearest robot (m), s = ``spacing``")
 def spacing(v: StepView) -> Tensor:
     return -(1.0 - v.neighbour_gap / v.spacing).clamp(0.0, 1.0)
 
 
-TERMS: dict[str, RewardTerm] = {
-    "progress": progress,
-    "distance": distance,
-    "distance_progress": distance_progress,
-    "goal": goal,
-    "collision_agent": collision_agent,
-    "collision_wall": collision_wall,
-    "collision_obstacle": collision_obstacle,
-    "time": time,
-    "proximity": proximity,
-    "overshoot": overshoot,
-    "deadlock": deadlock,
-    "occupancy": occupancy,
-    "coordination": coordination,
-    "spacing": spacing,
-}
-#: Terms scaled by the training's penalty warm-up (``train.penalty_warmup``).
-PENALTIES = ("collision_agent", "collision_wall", "collision_obstacle", "proximity")
-if not set(PENALTIES) <= set(TERMS):  # checked at import: the warm-up scales terms by name
-    raise ImportError(f"PENALTIES {sorted(set(PENALTIES) - set(TERMS))} are not reward terms")
+#: Terms scaled by the training's penalty warm-up (``train.penalty_warmup``): those declared ``penalty=True``.
+PENALTIES = tuple(name for name, fn in TERMS.items() if fn.penalty)
+__doc__ = __doc__.replace("{terms}", terms_table())  # noqa: A001  (the table from the declarations)
 
 
 def _home(term: Any) -> str:

@@ -26,24 +26,20 @@ from .config import WorldConfig
 from .gates import Barriers, Doors
 from .geometry import point_segment_distance
 from .layouts import Rect
-from .metrics import StepView, blocked_flags, idle_flags, merge, stall_clock
+from .metrics import (
+    METRIC_KEYS,  # noqa: F401  (mingle.world takes it from here)
+    StepView,
+    blocked_flags,
+    idle_flags,
+    merge,
+    stall_clock,
+    step_metrics,
+)
 from .rewards import resolve_terms, weighted_terms
 from .safety import free_distance, limit_speed
 from .sensing import cast, corrupt
-from .vectors import Part, assemble, layout
+from .vectors import Part, assemble, slices
 
-#: Per-robot flags and measures in every step's info (all float; 1.0 means true).
-METRIC_KEYS = (
-    "on_goal",
-    "arrived",
-    "time_to_goal",
-    "collision_agent",
-    "collision_wall",
-    "collision_obstacle",
-    "idle",
-    "blocked",
-    "success",
-)
 _CLEARANCE = 0.02  # m kept free between a spawned body and any wall
 
 
@@ -509,18 +505,7 @@ class MingleScenario(BaseScenario):
         self._reward = reward
         self._obs = self._observations(v)
         self._state = self._global_state(v)
-        flags = {
-            "on_goal": v.on_goal,
-            "arrived": v.arrived,
-            "time_to_goal": self.time_to_goal,
-            "collision_agent": v.contact_agent,
-            "collision_wall": v.contact_wall,
-            "collision_obstacle": v.contact_obstacle,
-            "idle": v.idle,
-            "blocked": v.blocked,
-            "success": self.success[:, None].expand(-1, self.n),
-        }
-        self.metrics = {k: x.float() for k, x in flags.items()}
+        self.metrics = step_metrics(v, {"time_to_goal": self.time_to_goal, "success": self.success})
 
     def observation_parts(self) -> list[Part]:
         """The observation's spec, in order: each robot's own view, in its own frame."""
@@ -539,7 +524,7 @@ class MingleScenario(BaseScenario):
 
     def observation_layout(self) -> dict[str, slice]:
         """Where each quantity sits in a robot's observation vector."""
-        return layout(self.observation_parts())
+        return slices(self.observation_parts())
 
     def _observations(self, v: StepView) -> Tensor:
         """Each robot's own view, [B, N, obs_dim]; see :meth:`observation_parts`."""
@@ -591,7 +576,7 @@ class MingleScenario(BaseScenario):
 
     def state_layout(self) -> dict[str, slice]:
         """Where each part sits in the global state vector."""
-        return layout(self.state_parts())
+        return slices(self.state_parts())
 
     def _global_state(self, v: StepView) -> Tensor:
         """Everything a centralised critic may use, [B, state_dim]; see :meth:`state_parts`."""

@@ -1,11 +1,11 @@
 """One ordered spec per vector: the observation and the global state are built from it, and
-their layouts and sizes come from it, so a new feature is one line in one place.
+their slices (where each part sits) and sizes come from it, so a new feature is one line in one place.
 
 A :class:`Part` is a named block of ``count`` entities of ``size`` numbers each, of one
 entity ``kind`` (``"robot"``, ``"door"``, ...), so a critic can pool the state per kind.
 
 >>> parts = [Part("pose", 4, 3, "robot"), Part("door_open", 1, 2, "door"), Part("time_left", 1, 1, "time")]
->>> layout(parts)["door_open"]
+>>> slices(parts)["door_open"]
 slice(12, 14, None)
 >>> width(parts)
 15
@@ -39,7 +39,7 @@ def width(parts: Sequence[Part]) -> int:
     return sum(p.width for p in parts)
 
 
-def layout(parts: Sequence[Part]) -> dict[str, slice]:
+def slices(parts: Sequence[Part]) -> dict[str, slice]:
     """Where each part sits in the vector."""
     out, start = {}, 0
     for p in parts:
@@ -67,6 +67,6 @@ def split(parts: Sequence[Part], x: Tensor) -> dict[str, Tensor]:
     if x.shape[-1] != width(parts):
         raise ValueError(f"vector of size {x.shape[-1]} does not match its spec's width {width(parts)}")
     out = {}
-    for p, (name, where) in zip(parts, layout(parts).items(), strict=True):
+    for p, (name, where) in zip(parts, slices(parts).items(), strict=True):
         out[name] = x[..., where].reshape(*x.shape[:-1], p.count, p.size)
     return out

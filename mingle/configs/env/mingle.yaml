@@ -1,4 +1,4 @@
-# The Mingle world. Every key except kind, num_envs and max_steps is passed to
+# The Mingle world. Every key except kind and num_envs is passed to
 # mingle.make_env; any other WorldConfig field can be added with "+env.<field>=...".
 defaults:
   - /schema/env/mingle@_here_   # its types and checks (mingle/training/schema.py)
@@ -17,3 +17,4 @@ safety_filter: true       # the robot's LiDAR speed limit (mingle/world/safety.p
 team_reward: false        # true: every robot gets the team's mean reward (one shared objective)
 horizon_as_terminal: false   # the horizon is a time limit: truncated, and GAE bootstraps there
 reward: {}                # weights of reward terms, e.g. {time: 0.05}
+gamma: ${train.gamma}     # the discount the progress term is potential-based for: the learner's

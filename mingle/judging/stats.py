@@ -9,9 +9,9 @@ several seeds into one interval describes only those particular teams, far too n
 a claim about the recipe.
 
     per = mingle.evaluate_episodes(team, env, n_episodes=100)
-    mingle.t_interval(per["success_rate"])         # Interval(mean, low, high)
-    mingle.bootstrap_ci(per["success_rate"], seed=0)
-    mingle.wilson_interval(int(per["success_rate"].sum()), 100)   # the rate, from the count
+    mingle.judging.t_interval(per["success_rate"])         # Interval(mean, low, high)
+    mingle.judging.bootstrap_ci(per["success_rate"], seed=0)
+    mingle.judging.wilson_interval(int(per["success_rate"].sum()), 100)   # the rate, from the count
 
 Comparing two recipes (one value per seed and arm): :func:`welch_interval` for the difference
 in means, and :func:`detectable_difference`, :func:`power`, :func:`seeds_per_arm` for what a
@@ -30,6 +30,7 @@ import numpy as np
 import torch
 
 MAX_DOF = 1_000_000  # beyond this the t and normal quantiles agree to about 1e-6
+CONFIDENCE = 0.95  # the level of every interval the kit states unless told otherwise
 
 
 class Interval(NamedTuple):
@@ -80,7 +81,7 @@ def _t_coverage(t: float, dof: int) -> float:
     return 2 / math.pi * (theta + s * total)
 
 
-def t_critical(confidence: float = 0.95, dof: int = 1) -> float:
+def t_critical(confidence: float = CONFIDENCE, dof: int = 1) -> float:
     """The two-sided critical value ``t*`` of Student's t: ``P(|T| < t*) = confidence``.
 
     ``dof``: degrees of freedom, ``n - 1`` for a mean of ``n`` values. For example
@@ -105,7 +106,7 @@ def t_critical(confidence: float = 0.95, dof: int = 1) -> float:
     return (lo + hi) / 2
 
 
-def t_interval(values: torch.Tensor | np.ndarray | Sequence[float], confidence: float = 0.95) -> Interval:
+def t_interval(values: torch.Tensor | np.ndarray | Sequence[float], confidence: float = CONFIDENCE) -> Interval:
     """Student's t confidence interval for the mean of ``values`` [n], n >= 2.
 
     ``mean +- t* s / sqrt(n)`` with ``s`` the sample standard deviation (n - 1 in the
@@ -122,7 +123,7 @@ def t_interval(values: torch.Tensor | np.ndarray | Sequence[float], confidence: 
 
 def bootstrap_ci(
     values: torch.Tensor | np.ndarray | Sequence[float],
-    confidence: float = 0.95,
+    confidence: float = CONFIDENCE,
     n_resamples: int = 10_000,
     seed: int = 0,
 ) -> Interval:
@@ -171,7 +172,7 @@ def _count(value: int, name: str, low: int, high: str = "") -> int:
     return int(value)
 
 
-def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> Interval:
+def wilson_interval(successes: int, n: int, confidence: float = CONFIDENCE) -> Interval:
     """Wilson score interval for a rate: ``successes`` out of ``n`` trials (episodes).
 
     ``mean`` is the observed rate ``p = successes / n``; the ends solve
@@ -208,7 +209,7 @@ def _welch_dof(var_a: float, var_b: float, n_a: int, n_b: int) -> int:
 def welch_interval(
     a: torch.Tensor | np.ndarray | Sequence[float],
     b: torch.Tensor | np.ndarray | Sequence[float],
-    confidence: float = 0.95,
+    confidence: float = CONFIDENCE,
 ) -> Interval:
     """Welch's t confidence interval for ``mean(a) - mean(b)``, two groups of at least 2 values.
 

@@ -1,5 +1,5 @@
-"""Reading a comparison of training recipes: the plot and the table of a results file that
-``benchmarks/compare.py`` wrote (``mingle/results/<name>.json``, see :func:`benchmark_results`)."""
+"""Plots of judged results: a comparison's seeds and intervals with its learning curves, a
+grid of trained arms against sensing, and the mean-and-spread curves of a sweep."""
 
 from __future__ import annotations
 
@@ -7,10 +7,11 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
-from .sweeps import benchmark_results, read_run, results_folder
+from ..training.evaluation import ACTIONS
+from .comparison import METRICS
+from .results import benchmark_results  # noqa: F401  (the examples plot shipped results)
+from .sweeps import Curve, read_run
 
-METRICS = ("success_rate", "collision_free_rate")  # episode-level 0/1 outcomes: Wilson applies
-ACTIONS = ("sampled", "mode")
 COLOURS = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#000000")  # Okabe-Ito
 MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 
@@ -137,76 +138,54 @@ def plot_sensing_grid(results: dict, actions: str = "mode", path: str | Path | N
     return fig
 
 
-def comparison_summary(results: dict) -> str:
-    """The per-arm table (mean over seeds and its t-interval, per way of acting) and the
-    comparison's statements, as text.
+def plot_aggregate(curves: list[Curve], metric: str, path: str | Path | None = None, band: str = "std", ax=None):
+    """Mean curve and a band (``"std"``: one standard deviation, ``"range"``: min to max) per group."""
+    import matplotlib.pyplot as plt
 
-    >>> print(comparison_summary(benchmark_results("mappo_vs_ippo")).splitlines()[1].split()[:2])
-    ['mappo', 'sampled']
-    """
-    lines = [f"{results['frames_per_run']:,} frames per run, {results['episodes']} evaluation episodes per seed"]
-    for arm, data in results["arms"].items():
-        for actions in ACTIONS:
-            cells = []
-            for metric in METRICS:
-                row = data["summary"][actions][metric]
-                interval = "" if row["t_interval"] is None else " [{:.3f}, {:.3f}]".format(*row["t_interval"])
-                cells.append(f"{metric} {row['mean']:.3f}{interval}")
-            lines.append(f"  {arm:<10} {actions:<8} " + "   ".join(cells))
-    if results["comparison"]:
-        for actions in ACTIONS:
-            lines.append(f"  {actions}: {results['comparison'][actions]['statement']}")
-    return "\n".join(lines)
-
-
-def compute_rows(names: list[str] | None = None) -> list[dict]:
-    """What each shipped comparison cost: per results file (``mingle/results/<name>.json`` in
-    the format of ``benchmarks/compare.py``) and arm, the seeds, the frames per run and the
-    wall minutes per run (fewest and most over seeds), with the machine and the command.
-    ``names``: which files (default: every comparison shipped)."""
-    if names is None:
-        names = sorted(p.stem for p in results_folder().glob("*.json"))
-    rows = []
-    for name in names:
-        results = benchmark_results(name)
-        if not isinstance(results.get("arms"), dict) or "frames_per_run" not in results:
-            continue  # not a comparison (e.g. a speed measurement)
-        for arm, data in results["arms"].items():
-            minutes = [s["wall_s"] / 60 for s in data["seeds"]]
-            rows.append(
-                {
-                    "comparison": name,
-                    "arm": arm,
-                    "seeds": len(minutes),
-                    "frames_per_run": results["frames_per_run"],
-                    "minutes_min": min(minutes),
-                    "minutes_max": max(minutes),
-                    "machine": results.get("machine", ""),
-                    "threads": results.get("threads"),
-                    "command": results.get("command", ""),
-                    "conditions": results.get("conditions", ""),
-                }
-            )
-    return rows
+    if band not in ("std", "range"):
+        raise ValueError(f"band must be 'std' or 'range', got {band!r}")
+    own = ax is None
+    if own:
+        fig, ax = plt.subplots(figsize=(6, 3.6), dpi=100)
+    for c in curves:
+        lo, hi = (c.mean - c.std, c.mean + c.std) if band == "std" else (c.low, c.high)
+        line = ax.plot(c.x, c.mean, label=f"{c.label} (n={len(c.names)})")[0]
+        ax.fill_between(c.x, lo, hi, color=line.get_color(), alpha=0.2)
+    ax.set_xlabel("frames")
+    ax.set_ylabel(metric.replace("_", " "))
+    ax.grid(alpha=0.3)
+    ax.legend()
+    if own:
+        fig.tight_layout()
+        if path is not None:
+            Path(path).parent.mkdir(parents=True, exist_ok=True)
+            fig.savefig(path)
+            plt.close(fig)
+    return ax
 
 
-def compute_table(names: list[str] | None = None) -> str:
-    """:func:`compute_rows` as a Markdown table (minutes per run on the machine each file names).
+def plot_stage_curves(results: dict, path: str | Path) -> None:
+    """Success of the training batches against frames, one line per run of ``results["runs"]``-style
+    records (``history``, ``transitions``, ``frames_before``), each stage change marked."""
+    import matplotlib.pyplot as plt
 
-    >>> print(compute_table(["time_to_competence"]).splitlines()[0])
-    | comparison | arm | seeds | frames per run | minutes per run (fastest–slowest seed) | command |
-    """
-    lines = [
-        "| comparison | arm | seeds | frames per run | minutes per run (fastest–slowest seed) | command |",
-        "| --- | --- | --- | --- | --- | --- |",
-    ]
-    for r in compute_rows(names):
-        span = f"{r['minutes_min']:.1f}" if r["seeds"] == 1 else f"{r['minutes_min']:.1f}–{r['minutes_max']:.1f}"
-        lines.append(
-            f"| `{r['comparison']}` | {r['arm']} | {r['seeds']} | {r['frames_per_run'] / 1e6:.2f}M | {span} | "
-            f"`{r['command']}` |"
-        )
-    return "\n".join(lines)
-
-
-__all__ = ["benchmark_results", "comparison_summary", "compute_rows", "compute_table", "plot_comparison"]
+    fig, ax = plt.subplots(figsize=(7, 3.8), dpi=100)
+    colours = iter(plt.cm.tab10.colors)
+    for name, r in results.items():
+        if not r.get("history"):
+            continue
+        colour, offset = next(colours), r.get("frames_before", 0)
+        frames = [offset + h["frames"] for h in r["history"]]
+        ax.plot(frames, [h["success_rate"] for h in r["history"]], color=colour, label=f"{r['arm']} ({name})")
+        for t in r["transitions"][1:]:
+            ax.axvline(offset + t["frames"], color=colour, ls=":", lw=1)
+            ax.text(offset + t["frames"], 1.02, t["name"], rotation=90, va="bottom", ha="right", fontsize=7)
+    ax.set_xlabel("frames (after the runs before the first on record)")
+    ax.set_ylabel("success rate (stage being trained)")
+    ax.set_ylim(0, 1.0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
