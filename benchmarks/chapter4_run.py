@@ -22,8 +22,8 @@ from pathlib import Path
 
 import jupytext
 
+from mingle.exercises.own_parts import SETTINGS
 from mingle.judging import provenance, write_results
-from mingle.training.own_parts import SETTINGS
 
 ROOT = Path(__file__).resolve().parents[1]
 CHAPTER = ROOT / "notebooks" / "04_mappo_from_parts.md"

@@ -208,7 +208,7 @@ def test_tiers_count_per_exercise_and_a_result_renders_at_any_tier(monkeypatch, 
 
 
 def test_feedback_rounds_float32_inputs_and_says_when_only_the_order_differs():
-    import mingle.exercises as ex
+    import mingle.exercises.core as ex
 
     def wrong_on_pennies(payoff, opponent):  # fails only on the case with float32 0.3 and 0.7
         return 0 if abs(float(opponent[0]) - 0.3) < 1e-6 else best_response(payoff, opponent)

@@ -673,7 +673,7 @@ def test_value_loss_and_entropy_loss_are_clipppolosss_terms():
 
 
 def test_own_parts_loss_gives_clipppolosss_numbers_and_gradients():
-    from mingle.training.own_parts import OwnPartsLoss, trajectory_gae
+    from mingle.exercises.own_parts import OwnPartsLoss, trajectory_gae
 
     actor, critic, loss, batch = _fixture_loss_and_batch()
     torchrls = batch["advantage"].clone()
@@ -696,7 +696,7 @@ def test_own_parts_loss_gives_clipppolosss_numbers_and_gradients():
 
 
 def test_own_parts_loss_with_a_wrong_surrogate_moves_the_gradient():
-    from mingle.training.own_parts import OwnPartsLoss
+    from mingle.exercises.own_parts import OwnPartsLoss
 
     actor, _, loss, batch = _fixture_loss_and_batch()
     parts = {n: ex.solution(n) for n in ("gae_with_truncation", "normalise_advantage")}
@@ -710,10 +710,72 @@ def test_own_parts_loss_with_a_wrong_surrogate_moves_the_gradient():
 
 
 def test_first_difference_names_the_iteration_and_the_quantity():
-    from mingle.training.own_parts import first_difference
+    from mingle.exercises.own_parts import first_difference
 
     a = [{"frames": 10, "mean_episode_reward": 1.0}, {"frames": 20, "mean_episode_reward": 2.0}]
     assert first_difference(a, [dict(r) for r in a]) is None
     b = [dict(a[0]), {"frames": 20, "mean_episode_reward": 2.001}]
     assert first_difference(a, b) == "iteration 1: mean_episode_reward 2.001 where the reference has 2"
     assert "iterations" in first_difference(a, a[:1])
+
+
+# --- the first six checks: a right answer written differently passes too -------------------------
+def surrogate_by_cases(log_prob, old_log_prob, advantage, epsilon):  # the clip as two cases of the sign of A
+    ratio = torch.exp(log_prob - old_log_prob)
+    bound = torch.where(advantage >= 0, torch.clamp(ratio, max=1 + epsilon), torch.clamp(ratio, min=1 - epsilon))
+    return -(bound * advantage).sum() / advantage.numel()
+
+
+def flags_by_repeat(team_flags, n_agents):  # a copy instead of a view
+    return team_flags[..., None, :].repeat_interleave(n_agents, dim=-2)
+
+
+def keys_as_tuples(algo):  # a tuple for the nested key, spelled out
+    own = tuple(["agents", "observation"])
+    return {"mappo": [own, "state"], "ippo": [own]}[algo]
+
+
+def gae_forward_sums(reward, value, next_value, terminated, truncated, gamma, lmbda):
+    """Each advantage as an explicit discounted sum of later errors up to the episode's end."""
+    delta = reward + gamma * torch.where(terminated, torch.zeros_like(next_value), next_value) - value
+    ends = terminated | truncated
+    out = torch.zeros_like(reward)
+    for t in range(len(reward)):
+        k, weight = t, 1.0
+        while True:
+            out[t] += weight * delta[k]
+            if ends[k] or k == len(reward) - 1:
+                break
+            k, weight = k + 1, weight * gamma * lmbda
+    return out
+
+
+def normalise_by_moving_the_robots_first(adv):  # robots to the front, flatten the rest
+    flat = adv.movedim(-2, 0).reshape(adv.shape[-2], -1)
+    mean, std = flat.mean(1), flat.std(1)
+    shape = [1] * adv.ndim
+    shape[-2] = adv.shape[-2]
+    return (adv - mean.view(shape)) / std.view(shape)
+
+
+def steps_by_counting(frames_per_batch, minibatch_size, epochs):  # count the whole minibatches one by one
+    whole = 0
+    while (whole + 1) * minibatch_size <= frames_per_batch:
+        whole += 1
+    return sum(whole for _ in range(epochs))
+
+
+FIRST_SIX_WRITTEN_DIFFERENTLY = {
+    "clipped_surrogate": surrogate_by_cases,
+    "expand_flags": flags_by_repeat,
+    "critic_in_keys": keys_as_tuples,
+    "gae_with_truncation": gae_forward_sums,
+    "normalise_advantage": normalise_by_moving_the_robots_first,
+    "gradient_steps": steps_by_counting,
+}
+
+
+@pytest.mark.parametrize("name", sorted(FIRST_SIX_WRITTEN_DIFFERENTLY))
+def test_a_first_six_answer_written_differently_passes(name):
+    result = ex.assess(name, FIRST_SIX_WRITTEN_DIFFERENTLY[name])
+    assert result.passed, result.message

@@ -6,34 +6,9 @@ import ast
 import re
 from pathlib import Path
 
-import pytest
-
 import mingle
 
 PACKAGE = Path(mingle.__file__).parent
-# Imports that break the rule today, each with why; fix one and delete its line (a test below
-# fails while a listed import no longer exists, so the list only shrinks).
-REGISTRY = "a chapter imports Case, Exercise and register from the package that imports the chapters"
-KNOWN: dict[tuple[str, str], str] = {
-    ("mingle.world.config", "mingle.world.scenario"): "the options check asks the scenario for its spawn grid",
-    ("mingle.training.models", "mingle.training.schema"): "type hints only: AlgoConfig, whose rule names ACTIVATIONS",
-    ("mingle.training.callbacks", "mingle.training.ppo"): "type hints only: the Trainer a callback is handed",
-    ("mingle.exercises.ch01", "mingle.exercises"): REGISTRY,
-    ("mingle.exercises.ch02", "mingle.exercises"): REGISTRY,
-    ("mingle.exercises.ch03", "mingle.exercises"): REGISTRY,
-    ("mingle.exercises.ch04", "mingle.exercises"): REGISTRY,
-    ("mingle.exercises.ch05", "mingle.exercises"): REGISTRY,
-    ("mingle.exercises.ch06", "mingle.exercises"): REGISTRY,
-    ("mingle.exercises.ch07", "mingle.exercises"): REGISTRY,
-    ("mingle.exercises.ch08", "mingle.exercises"): REGISTRY,
-    ("mingle.exercises.ch09", "mingle.exercises"): REGISTRY,
-    ("mingle.exercises.ch10", "mingle.exercises"): REGISTRY,
-    ("mingle.exercises.ch11", "mingle.exercises"): REGISTRY,
-    ("mingle.exercises.ch04", "mingle"): "a check builds an env through the front door",
-    ("mingle.grading.sandbox", "mingle"): "the worker imports the kit as a notebook does, before the answers",
-    ("mingle.training.own_parts", "mingle"): "the own-parts trainer reaches the kit through the front door",
-    ("mingle.training.own_parts", "mingle.exercises"): "the own-parts trainer runs the students' exercise answers",
-}
 
 
 def layers() -> dict[str, int]:
@@ -80,7 +55,7 @@ def layer(module: str) -> str:
 
 
 def edges() -> list[tuple[str, str]]:
-    return [(a, b) for a, targets in GRAPH.items() for b in sorted(targets) if (a, b) not in KNOWN]
+    return [(a, b) for a, targets in GRAPH.items() for b in sorted(targets)]
 
 
 def test_every_module_is_in_a_layer():
@@ -136,7 +111,7 @@ def test_the_cycle_finder_finds_a_cycle_and_only_a_cycle():
     assert cycles({"a": {"b"}, "b": set()}) == []
 
 
-@pytest.mark.parametrize("edge", sorted(KNOWN))
-def test_each_known_exception_still_exists(edge):
-    importer, imports = edge
-    assert imports in GRAPH.get(importer, set()), f"{importer} no longer imports {imports}: delete it from KNOWN"
+def test_the_scan_sees_imports_for_type_hints_and_inside_functions():
+    assert "mingle.training.schema" in GRAPH["mingle.training.callbacks"]  # under TYPE_CHECKING only
+    assert "mingle.world.layouts" in GRAPH["mingle.world.geometry"]  # likewise
+    assert "mingle.exercises" in GRAPH["mingle.grading.sandbox"]  # inside a function

@@ -6,7 +6,7 @@ The test runs the chapter's code itself: the code cells tagged ``pipeline`` in
 reward of every iteration. The same cells as a student copy (every solution cut) run on the
 kit's fallbacks to the same numbers; a copy with one wrong part stops at that part's check,
 naming it; and a run with the student's own GAE, normalisation and surrogate equals the
-reference run (``mingle.training.own_parts``), a wrong one named on the chapter's batch.
+reference run (``mingle.exercises.own_parts``), a wrong one named on the chapter's batch.
 """
 
 import math
@@ -16,7 +16,7 @@ import jupytext
 import pytest
 
 import mingle
-from mingle.training import own_parts
+from mingle.exercises import own_parts
 
 ROOT = Path(__file__).resolve().parents[1]
 CHAPTER = ROOT / "notebooks" / "04_mappo_from_parts.md"

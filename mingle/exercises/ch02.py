@@ -5,7 +5,7 @@ from __future__ import annotations
 import torch
 from torch import Tensor
 
-from . import Case, Exercise, register
+from .core import Case, Exercise, register
 
 
 def team_return(rewards: Tensor, gamma: float) -> float:

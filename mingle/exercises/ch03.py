@@ -7,7 +7,7 @@ import math
 import torch
 from torch import Tensor
 
-from . import Case, Exercise, register
+from .core import Case, Exercise, register
 
 
 def goal_bearing(pos: Tensor, heading: Tensor | float, goal: Tensor) -> tuple[Tensor, Tensor]:

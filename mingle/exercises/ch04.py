@@ -20,8 +20,9 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.modules import MultiAgentMLP, ProbabilisticActor, TanhNormal
 from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
+from ..env import make_env
 from ..training.models import Standardise, StateCritic
-from . import Case, Exercise, register
+from .core import Case, Exercise, register
 
 OBS_KEY = ("agents", "observation")
 STATE_KEY = "state"
@@ -501,11 +502,9 @@ def _untouched_streams() -> Iterator[None]:
 def try_collector(fn: Callable, args: tuple) -> tuple:
     """Collect with the learner's collector in a small corridor world (2 worlds, 2 robots,
     seeded): how many batches it yields, each batch's shape, and the first batch's actions."""
-    import mingle  # the kit imports the exercises: at call time, not at import
-
     frames_per_batch, total_frames = args
     with _untouched_streams():
-        env = mingle.make_env(layout="corridor", n_agents=2, num_envs=2, seed=0, max_steps=5)
+        env = make_env(layout="corridor", n_agents=2, num_envs=2, seed=0, max_steps=5)
         _seed(14)
         obs_norm = Standardise.identity(env.observation_spec[OBS_KEY].shape[-1])
         policy = fill_weights(_make_policy(obs_norm, env.full_action_spec_unbatched, 1, 8), seed=17)

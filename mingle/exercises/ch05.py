@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from . import Case, Exercise, register
+from .core import Case, Exercise, register
 
 
 def state_size(n_robots: int, n_doors: int, n_barriers: int, n_obstacles: int, time_left: bool = True) -> int:

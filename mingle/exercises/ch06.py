@@ -7,7 +7,7 @@ import torch
 from torch import Tensor
 
 from ..world.metrics import stall_clock  # the reference is the kit's own clock
-from . import Case, Exercise, register
+from .core import Case, Exercise, register
 
 
 def deadlock(stalled_s: Tensor, on_goal: Tensor, window_s: float) -> Tensor:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from ..curriculum import Curriculum, Stage
-from . import Case, Exercise, register
+from .core import Case, Exercise, register
 
 
 def steady_promotion(success: Sequence[float], frames_in_stage: int, curriculum: Curriculum) -> bool:

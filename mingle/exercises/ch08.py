@@ -9,7 +9,7 @@ import statistics
 import torch
 from torch import Tensor
 
-from . import Case, Exercise, register
+from .core import Case, Exercise, register
 
 
 def t_interval(values: Tensor, critical: float) -> Tensor:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import torch
 from torch import Tensor
 
-from . import Case, Exercise, register
+from .core import Case, Exercise, register
 
 
 def speed_cap(free: Tensor, margin: float, gain: float, v_max: float) -> Tensor:

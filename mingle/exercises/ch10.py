@@ -7,7 +7,7 @@ import math
 import torch
 from torch import Tensor
 
-from . import Case, Exercise, register
+from .core import Case, Exercise, register
 
 
 def facing_goal(pos: Tensor, heading: Tensor, goal: Tensor, on_goal: Tensor) -> Tensor:

@@ -330,7 +330,8 @@ class _OutOfTime(BaseException):
 
 def _record_answers(spec: dict) -> None:
     """Run each exercise's extracted source on the kit's cases and record the answers (JSON lines)."""
-    import mingle  # noqa: F401  (what a notebook imports first: torch, the kit)
+    # What a notebook imports first, the kit (and torch), is in already: importing this module ran
+    # mingle/__init__.py, and every chapter's exercises with it, before any answer runs.
     from mingle import exercises
 
     from . import cheats

@@ -27,7 +27,8 @@ event                    when (what the trainer holds then)
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Protocol
 
 from tensordict import TensorDictBase
 from tqdm.auto import tqdm
@@ -35,32 +36,62 @@ from tqdm.auto import tqdm
 from ..world.rewards import PENALTIES
 
 if TYPE_CHECKING:
-    from .ppo import Trainer
-    from .schema import TrainConfig
+    import torch
+    from omegaconf import DictConfig
+
+    from ..curriculum import Scheduler
+    from ..world import MingleScenario
+    from .runlog import RunLog
+    from .schema import AlgoConfig, LogConfig, TrainConfig
+
+
+class TrainerView(Protocol):
+    """What a callback is handed: the training loop (:class:`mingle.training.ppo.Trainer`) as its
+    callbacks see it. A protocol here, since the loop imports this module for the built-in ones."""
+
+    cfg: DictConfig  # the whole configuration
+    train: TrainConfig
+    algo: AlgoConfig
+    log: LogConfig
+    frames: int  # frames collected so far
+    stage: int  # the curriculum stage (0 without one)
+    history: list[dict]  # one row per iteration
+    stop: bool  # set True to end training after this iteration
+    promoted: bool  # the curriculum promoted the team in this iteration
+    scheduler: Scheduler | None  # None without a curriculum
+    scenario: MingleScenario | None  # None for a world without the Mingle metrics
+    loss: Any  # TorchRL's ClipPPOLoss
+    optim: torch.optim.Optimizer
+    run: RunLog  # the run folder
+    callbacks: list[Callback]  # the built-in ones, then the user's
+
+    def save(self, name: str, **extra: Any) -> Path: ...
+
+    def training_state(self) -> dict: ...
 
 
 class Callback:
     """Hooks of the training loop; override the ones you need."""
 
-    def on_setup(self, trainer: Trainer) -> None:
+    def on_setup(self, trainer: TrainerView) -> None:
         pass
 
-    def on_stage_start(self, trainer: Trainer) -> None:
+    def on_stage_start(self, trainer: TrainerView) -> None:
         pass
 
-    def on_batch_collected(self, trainer: Trainer, batch: TensorDictBase) -> None:
+    def on_batch_collected(self, trainer: TrainerView, batch: TensorDictBase) -> None:
         pass
 
-    def on_update_end(self, trainer: Trainer, batch: TensorDictBase, row: dict) -> None:
+    def on_update_end(self, trainer: TrainerView, batch: TensorDictBase, row: dict) -> None:
         pass
 
-    def on_iteration_end(self, trainer: Trainer, row: dict) -> None:
+    def on_iteration_end(self, trainer: TrainerView, row: dict) -> None:
         pass
 
-    def on_stage_change(self, trainer: Trainer, transition: dict) -> None:
+    def on_stage_change(self, trainer: TrainerView, transition: dict) -> None:
         pass
 
-    def on_train_end(self, trainer: Trainer) -> None:
+    def on_train_end(self, trainer: TrainerView) -> None:
         pass
 
 
@@ -103,27 +134,27 @@ def entropy_coeff(frames: int, train: TrainConfig) -> float:
 class PenaltyWarmup(Callback):
     """Scales the contact and proximity terms (``PENALTIES``) by :func:`penalty_scale`."""
 
-    def _apply(self, trainer: Trainer) -> float:
+    def _apply(self, trainer: TrainerView) -> float:
         scale = penalty_scale(trainer.frames, trainer.train)
         if trainer.scenario is not None:
             trainer.scenario.scale_terms(PENALTIES, scale)
         return scale
 
-    def on_stage_start(self, trainer: Trainer) -> None:
+    def on_stage_start(self, trainer: TrainerView) -> None:
         self._apply(trainer)
 
-    def on_update_end(self, trainer: Trainer, batch: TensorDictBase, row: dict) -> None:
+    def on_update_end(self, trainer: TrainerView, batch: TensorDictBase, row: dict) -> None:
         row["penalty_scale"] = self._apply(trainer)  # for the next batch
 
 
 class LearningRateSchedule(Callback):
     """Sets Adam's step size from :func:`learning_rate` before every update."""
 
-    def on_batch_collected(self, trainer: Trainer, batch: TensorDictBase) -> None:
+    def on_batch_collected(self, trainer: TrainerView, batch: TensorDictBase) -> None:
         for group in trainer.optim.param_groups:
             group["lr"] = learning_rate(trainer.frames, trainer.train)
 
-    def on_update_end(self, trainer: Trainer, batch: TensorDictBase, row: dict) -> None:
+    def on_update_end(self, trainer: TrainerView, batch: TensorDictBase, row: dict) -> None:
         row["lr"] = trainer.optim.param_groups[0]["lr"]
 
 
@@ -131,11 +162,11 @@ class EntropySchedule(Callback):
     """Sets the loss's entropy weight from :func:`entropy_coeff` before every update, when
     ``train.entropy_final`` is set (otherwise the loss keeps ``train.entropy_coeff``)."""
 
-    def on_batch_collected(self, trainer: Trainer, batch: TensorDictBase) -> None:
+    def on_batch_collected(self, trainer: TrainerView, batch: TensorDictBase) -> None:
         if trainer.train.entropy_final is not None:
             trainer.loss.entropy_coeff.fill_(entropy_coeff(trainer.frames, trainer.train))
 
-    def on_update_end(self, trainer: Trainer, batch: TensorDictBase, row: dict) -> None:
+    def on_update_end(self, trainer: TrainerView, batch: TensorDictBase, row: dict) -> None:
         if trainer.train.entropy_final is not None:
             row["entropy_coeff"] = float(trainer.loss.entropy_coeff)
 
@@ -143,11 +174,11 @@ class EntropySchedule(Callback):
 class CurriculumSchedule(Callback):
     """Asks the curriculum's scheduler after every iteration whether to promote the team."""
 
-    def on_update_end(self, trainer: Trainer, batch: TensorDictBase, row: dict) -> None:
+    def on_update_end(self, trainer: TrainerView, batch: TensorDictBase, row: dict) -> None:
         row["stage"] = trainer.stage
         trainer.promoted = trainer.scheduler.update(row.get("success_rate", 0.0), trainer.frames)
 
-    def on_iteration_end(self, trainer: Trainer, row: dict) -> None:
+    def on_iteration_end(self, trainer: TrainerView, row: dict) -> None:
         if trainer.promoted:
             trainer.save(f"stage{trainer.stage}.pt")
             transition = trainer.scheduler.transitions[-1]
@@ -158,7 +189,7 @@ class CurriculumSchedule(Callback):
 class Logging(Callback):
     """``progress.csv``, TensorBoard (and W&B) rows, ``curriculum.csv`` and the progress bar."""
 
-    def on_setup(self, trainer: Trainer) -> None:
+    def on_setup(self, trainer: TrainerView) -> None:
         progress = trainer.log.progress
         self.bar = tqdm(
             total=trainer.train.frames,
@@ -171,7 +202,7 @@ class Logging(Callback):
         if trainer.scheduler is not None and not trainer.history:  # a resumed run's folder has its transitions
             trainer.run.transition(trainer.scheduler.transitions[0])
 
-    def on_iteration_end(self, trainer: Trainer, row: dict) -> None:
+    def on_iteration_end(self, trainer: TrainerView, row: dict) -> None:
         trainer.run.log(row)
         self.bar.update(int(row["frames"] - getattr(self, "_frames", 0)))
         self._frames = row["frames"]
@@ -180,7 +211,7 @@ class Logging(Callback):
             reward=f"{row['mean_episode_reward']:.2f}", success=f"{row.get('success_rate', math.nan):.2f}", **extra
         )
 
-    def on_stage_change(self, trainer: Trainer, transition: dict) -> None:
+    def on_stage_change(self, trainer: TrainerView, transition: dict) -> None:
         trainer.run.transition(transition)
 
     def close(self) -> None:
@@ -192,7 +223,7 @@ class Checkpointing(Callback):
     """``checkpoints/latest.pt`` every ``log.checkpoint_every`` iterations (written atomically),
     with the training state :func:`mingle.training.ppo.resume` continues from."""
 
-    def on_iteration_end(self, trainer: Trainer, row: dict) -> None:
+    def on_iteration_end(self, trainer: TrainerView, row: dict) -> None:
         every = trainer.log.checkpoint_every
         if every and len(trainer.history) % every == 0:
             trainer.save("latest.pt", resume=trainer.training_state())

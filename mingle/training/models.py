@@ -13,7 +13,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import torch
 from tensordict.nn import InteractionType, NormalParamExtractor, TensorDictModule
@@ -25,15 +25,26 @@ from ..adapter import kind_of
 from ..env import STATE_KEY
 from ..world.vectors import slices, split
 
-if TYPE_CHECKING:
-    from .schema import AlgoConfig
-
 OBS_KEY = ("agents", "observation")
 ACTION_KEY = ("agents", "action")
 LOG_PROB_KEY = ("agents", "action_log_prob")
 VALUE_KEY = ("agents", "state_value")
 
-ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}
+ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}  # the schema's rule for algo.activation reads it
+
+
+class NetworkOptions(Protocol):
+    """What the networks read of the ``algo`` part: ``cfg.algo`` or its
+    :class:`~mingle.training.schema.AlgoConfig` (a plain protocol here, since the schema
+    imports this module for :data:`ACTIVATIONS`)."""
+
+    critic: str  # "centralised" or "local"
+    critic_input: str  # "state", "observations" or "pooled"
+    share_actor: bool
+    share_critic: bool
+    depth: int  # hidden layers
+    num_cells: int  # units per hidden layer
+    activation: str  # a key of ACTIVATIONS
 
 
 class Standardise(nn.Module):
@@ -86,7 +97,7 @@ def _mlp(n_in: int, n_out: int, n_agents: int, *, centralised: bool, share: bool
 
 
 def make_actor(
-    env: EnvBase, algo: AlgoConfig, obs_norm: Standardise | None = None, deterministic: bool = False
+    env: EnvBase, algo: NetworkOptions, obs_norm: Standardise | None = None, deterministic: bool = False
 ) -> ProbabilisticActor:
     """The decentralised stochastic policy of the ``algo`` part (``cfg.algo``, or its
     :class:`~mingle.training.schema.AlgoConfig`); ``obs_norm`` standardises its input.
@@ -212,7 +223,7 @@ def _entity_norm(state_norm: Standardise | None, parts, name: str, size: int, de
 
 
 def make_critic(
-    env: EnvBase, algo: AlgoConfig, obs_norm: Standardise | None = None, state_norm: Standardise | None = None
+    env: EnvBase, algo: NetworkOptions, obs_norm: Standardise | None = None, state_norm: Standardise | None = None
 ) -> TensorDictModule:
     """The value network of the ``algo`` part (``cfg.algo``, or its
     :class:`~mingle.training.schema.AlgoConfig`), writing ``("agents", "state_value")`` [..., n_agents, 1]."""

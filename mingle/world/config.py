@@ -26,6 +26,7 @@ from typing import Any
 
 import torch
 
+from .geometry import CLEARANCE, grid_places
 from .layouts import Layout, Rect, load_layout
 from .rewards import DEFAULT_REWARD_WEIGHTS, check_terms  # each term's default weight, declared with the term
 from .robots import ROBOTS, RobotSpec, robot_spec
@@ -416,12 +417,11 @@ class WorldConfig:
 
     # ------------------------------------------------------------ what a layout holds
     def _places(self, rect: Rect, radius: float, pitch: float) -> int:
-        """How many bodies of ``radius`` the scenario's grid of ``pitch`` puts in ``rect``."""
-        from .scenario import _slots  # the scenario's own grid, so that the check and the spawn agree
-
+        """How many bodies of ``radius`` the scenario's grid of ``pitch`` puts in ``rect`` (the
+        grid the scenario spawns on, so that the check and the spawn agree)."""
         layout = self.layout_data
         walls = torch.tensor(layout.walls, dtype=torch.float32)
-        return len(_slots(rect, radius, pitch, walls, layout.half_size)[0])
+        return len(grid_places(rect, radius, pitch, walls, layout.half_size)[0])
 
     def _regions(self, n: int) -> dict[tuple[str, Rect], int]:
         """(kind, region) -> how many of ``n`` robots start (``"spawn"``) or find their goal there."""
@@ -473,13 +473,11 @@ class WorldConfig:
     def max_goal_spacing(self) -> float:
         """The widest ``goal_spacing`` (m) at which every goal region holds its ``n_agents`` goals
         (inf where each robot has a region of its own)."""
-        from .scenario import _CLEARANCE
-
         r, half, widest = self.spec.radius, self.layout_data.half_size, math.inf
         for (kind, ((x0, y0), (x1, y1))), m in self._regions(self.n_agents).items():
             if kind != "goal" or m <= 1:
                 continue
-            edge = r + _CLEARANCE  # the grid's span, as the scenario's _slots clips it
+            edge = r + CLEARANCE  # the grid's span, as grid_places clips it
             w = min(x1, half[0] - edge) - max(x0, -half[0] + edge)
             h = min(y1, half[1] - edge) - max(y0, -half[1] + edge)
             # the grid changes only where the pitch crosses span / k: try each, widest first

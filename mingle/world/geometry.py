@@ -1,4 +1,5 @@
-"""Batched 2-D geometry: distances from points to segments and circles, ray casting.
+"""Batched 2-D geometry: distances from points to segments and circles, ray casting, and the
+grid of places a region offers bodies clear of the walls.
 
 Every function broadcasts over leading batch dimensions, so one call serves all
 environments and all robots at once. Lengths are metres, angles radians.
@@ -6,8 +7,13 @@ environments and all robots at once. Lengths are metres, angles radians.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import torch
 from torch import Tensor
+
+if TYPE_CHECKING:
+    from .layouts import Rect
 
 
 def point_segment_distance(p: Tensor, a: Tensor, b: Tensor) -> Tensor:
@@ -66,3 +72,36 @@ def ray_circle_hits(origin: Tensor, direction: Tensor, centre: Tensor, radius: T
     root = disc.clamp_min(0.0).sqrt_()
     miss = (disc < 0).logical_or_(along + root < 0)
     return (along - root).clamp_min_(0.0).masked_fill_(miss, float("inf")).amin(-1)
+
+
+CLEARANCE = 0.02  # m kept free between a spawned body and any wall
+
+
+def grid_places(
+    rect: Rect, radius: float, pitch: float, walls: Tensor, half: tuple[float, float]
+) -> tuple[Tensor, Tensor]:
+    """Centres of a grid of non-overlapping places in ``rect`` and each place's jitter (m):
+    where the scenario spawns robots, goals and obstacles, and what the options check counts.
+
+    The rectangle is first kept ``radius`` clear of the arena's boundary. A place is kept
+    only if a body of ``radius`` jittered anywhere within it (its corners, edge midpoints and
+    centre are tested) stays clear of every wall, so sampled positions never start in contact.
+    """
+    edge = radius + CLEARANCE
+    (x0, y0), (x1, y1) = rect
+    x0, y0 = max(x0, -half[0] + edge), max(y0, -half[1] + edge)
+    x1, y1 = min(x1, half[0] - edge), min(y1, half[1] - edge)
+    w, h = max(x1 - x0, 0.0), max(y1 - y0, 0.0)
+    nx, ny = max(1, int(w // pitch)), max(1, int(h // pitch))
+    sx, sy = w / nx, h / ny
+    jx = max(0.0, min(sx / 2, (sx - 2 * radius - CLEARANCE) / 2)) if nx > 1 else w / 2
+    jy = max(0.0, min(sy / 2, (sy - 2 * radius - CLEARANCE) / 2)) if ny > 1 else h / 2
+    xs = x0 + (torch.arange(nx) + 0.5) * sx
+    ys = y0 + (torch.arange(ny) + 0.5) * sy
+    centres = torch.cartesian_prod(xs, ys).float()
+    jitter = torch.tensor([jx, jy])
+    offsets = torch.cartesian_prod(torch.tensor([-1.0, 0.0, 1.0]), torch.tensor([-1.0, 0.0, 1.0])) * jitter
+    probes = (centres[:, None] + offsets[None]).reshape(-1, 2)
+    clear = point_segment_distance(probes, walls[:, 0], walls[:, 1]).amin(-1).view(len(centres), -1).amin(-1)
+    keep = clear >= edge
+    return centres[keep], jitter

@@ -24,7 +24,7 @@ from vmas.simulator.utils import Color
 
 from .config import WorldConfig
 from .gates import Barriers, Doors
-from .geometry import point_segment_distance
+from .geometry import CLEARANCE, grid_places, point_segment_distance
 from .layouts import Rect
 from .metrics import (
     METRIC_KEYS,  # noqa: F401  (mingle.world takes it from here)
@@ -39,35 +39,6 @@ from .rewards import resolve_terms, weighted_terms
 from .safety import free_distance, limit_speed
 from .sensing import cast, corrupt
 from .vectors import Part, assemble, slices
-
-_CLEARANCE = 0.02  # m kept free between a spawned body and any wall
-
-
-def _slots(rect: Rect, radius: float, pitch: float, walls: Tensor, half: tuple[float, float]) -> tuple[Tensor, Tensor]:
-    """Centres of a grid of non-overlapping places in ``rect`` and each place's jitter (m).
-
-    The rectangle is first kept ``radius`` clear of the arena's boundary. A place is kept
-    only if a body of ``radius`` jittered anywhere within it (its corners, edge midpoints and
-    centre are tested) stays clear of every wall, so sampled positions never start in contact.
-    """
-    edge = radius + _CLEARANCE
-    (x0, y0), (x1, y1) = rect
-    x0, y0 = max(x0, -half[0] + edge), max(y0, -half[1] + edge)
-    x1, y1 = min(x1, half[0] - edge), min(y1, half[1] - edge)
-    w, h = max(x1 - x0, 0.0), max(y1 - y0, 0.0)
-    nx, ny = max(1, int(w // pitch)), max(1, int(h // pitch))
-    sx, sy = w / nx, h / ny
-    jx = max(0.0, min(sx / 2, (sx - 2 * radius - _CLEARANCE) / 2)) if nx > 1 else w / 2
-    jy = max(0.0, min(sy / 2, (sy - 2 * radius - _CLEARANCE) / 2)) if ny > 1 else h / 2
-    xs = x0 + (torch.arange(nx) + 0.5) * sx
-    ys = y0 + (torch.arange(ny) + 0.5) * sy
-    centres = torch.cartesian_prod(xs, ys).float()
-    jitter = torch.tensor([jx, jy])
-    offsets = torch.cartesian_prod(torch.tensor([-1.0, 0.0, 1.0]), torch.tensor([-1.0, 0.0, 1.0])) * jitter
-    probes = (centres[:, None] + offsets[None]).reshape(-1, 2)
-    clear = point_segment_distance(probes, walls[:, 0], walls[:, 1]).amin(-1).view(len(centres), -1).amin(-1)
-    keep = clear >= edge
-    return centres[keep], jitter
 
 
 def _sample(centres: Tensor, jitter: Tensor, b: int, k: int) -> Tensor:
@@ -173,7 +144,7 @@ class MingleScenario(BaseScenario):
         self.places = []
         for (kind, rect), robots in members.items():
             pitch = self.cfg.goal_spacing if kind == "goal" and self.cfg.goal_spacing else 2 * r + 0.1
-            centres, jitter = _slots(rect, r, pitch, walls, self.layout.half_size)
+            centres, jitter = grid_places(rect, r, pitch, walls, self.layout.half_size)
             if len(robots) > len(centres):
                 raise ValueError(
                     f"n_agents={self.n} is more than layout {self.layout.name!r} can hold: its {kind} region "
@@ -183,12 +154,14 @@ class MingleScenario(BaseScenario):
         self.free_places = None
         if self.cfg.start_distance is not None:  # anywhere in the arena clear of the walls
             hx, hy = self.layout.half_size
-            centres, jitter = _slots(((-hx, -hy), (hx, hy)), r, 2 * r + 0.1, walls, self.layout.half_size)
+            centres, jitter = grid_places(((-hx, -hy), (hx, hy)), r, 2 * r + 0.1, walls, self.layout.half_size)
             self.free_places = (centres.to(self.dev), jitter.to(self.dev))
         self.obstacle_places = None
         if n_obs:
             rmax = float(self.obs_radius.max())
-            centres, jitter = _slots(self.layout.obstacles.region, rmax, 2 * rmax + 2 * r, walls, self.layout.half_size)
+            centres, jitter = grid_places(
+                self.layout.obstacles.region, rmax, 2 * rmax + 2 * r, walls, self.layout.half_size
+            )
             if n_obs > len(centres):
                 raise ValueError(
                     f"n_obstacles must be at most {len(centres)} for layout {self.layout.name!r}, got {n_obs}"
@@ -386,7 +359,7 @@ class MingleScenario(BaseScenario):
         """Doors and barriers at time ``t``; VMAS then collides robots with them."""
         if len(self.doors):
             # with door_hold a door stays open while a robot's body is within its doorway
-            reach = self.spec.radius + _CLEARANCE
+            reach = self.spec.radius + CLEARANCE
             held = self.doors.occupied(self._robot_pos(), reach) if self.cfg.door_hold else None
             self.doors.set_time(self.t, held)
             # VMAS keeps the tensor it is given as the body's state: give each body its own

@@ -13,7 +13,8 @@ the chapter hands to the kit once the student has built it:
 - :func:`check_own_parts`: a run with the student's parts against the kit's reference run,
   iteration by iteration, naming the first part that differs.
 
-``mingle.train`` (``mingle/training/ppo.py``) is the same pipeline with logging, checkpoints and
+It sits with the exercises since it runs the student's answers. ``mingle.train``
+(``mingle/training/ppo.py``) is the same pipeline with logging, checkpoints and
 callbacks: its models are :func:`mingle.training.models.make_actor` and ``make_critic``, its loop
 body ``_update``.
 """
@@ -30,7 +31,10 @@ from tensordict import TensorDictBase
 from torchrl._utils import _standardize
 from torchrl.envs import RewardSum
 
-from .models import Standardise
+from ..env import make_env
+from ..training.models import Standardise
+from ..world import summarize
+from .core import STRICT_ENV, assess, solution
 
 ACTION_KEY, LOG_PROB_KEY, VALUE_KEY = ("agents", "action"), ("agents", "action_log_prob"), ("agents", "state_value")
 # the parts a run is built from, in the order the pipeline uses them
@@ -104,9 +108,7 @@ class OwnPartsLoss:
 
 
 def _env(s: dict):
-    import mingle  # the kit's top level imports this module's package
-
-    env = mingle.make_env(
+    env = make_env(
         layout="corridor",
         n_agents=s["n_agents"],
         num_envs=s["num_envs"],
@@ -148,8 +150,6 @@ def run_parts(settings: dict, parts: dict[str, Callable], n_iters: int, own_part
     with ``settings`` (names in :data:`SETTINGS`); with ``own_parts`` the loss is an
     :class:`OwnPartsLoss`. Returns one row per iteration: frames, mean episode reward per robot,
     success rate and the loop body's mean diagnostics."""
-    import mingle
-
     actor, loss, optim, buffer, collector = _build(settings, parts, n_iters)
     training_loss = OwnPartsLoss(loss, actor, parts, settings["gamma"], settings["lmbda"], settings["clip_epsilon"])
     frames_per_batch = settings["num_envs"] * settings["horizon"]
@@ -170,7 +170,7 @@ def run_parts(settings: dict, parts: dict[str, Callable], n_iters: int, own_part
             {
                 "frames": (len(history) + 1) * frames_per_batch,
                 "mean_episode_reward": batch["next", "agents", "episode_reward"][done].mean().item(),
-                "success_rate": mingle.summarize(batch)["success_rate"],
+                "success_rate": summarize(batch)["success_rate"],
                 **diagnostics,
             }
         )
@@ -192,12 +192,10 @@ def first_difference(reference: list[dict], ours: list[dict], atol: float = 1e-5
 
 def first_part_that_differs(parts: dict[str, Callable]) -> str | None:
     """The first of ``parts``, in the pipeline's order, whose chapter check does not pass."""
-    from mingle import exercises
-
     for name in PARTS:
-        if name in parts and parts[name] is not exercises.solution(name):
+        if name in parts and parts[name] is not solution(name):
             with torch.random.fork_rng(devices=[]):  # a check must not move the chapter's random stream
-                result = exercises.assess(name, parts[name])
+                result = assess(name, parts[name])
             if not result.passed:
                 return f"{name} ({result.message.splitlines()[0]})"
     return None
@@ -206,9 +204,7 @@ def first_part_that_differs(parts: dict[str, Callable]) -> str | None:
 def first_part_on_a_batch(settings: dict, parts: dict[str, Callable], atol: float = 1e-5) -> str | None:
     """The first of the student's own GAE, normalisation and surrogate that differs from TorchRL's
     by more than ``atol`` on the chapter's first batch (the reference pipeline's), or None."""
-    from mingle import exercises
-
-    reference = {name: exercises.solution(name) for name in PARTS}
+    reference = {name: solution(name) for name in PARTS}
     with torch.random.fork_rng(devices=[]):
         _, loss, _, _, collector = _build(settings, reference, 1)
         batch = next(iter(collector))
@@ -240,14 +236,12 @@ def check_own_parts(settings: dict, parts: dict[str, Callable], n_iters: int, at
     with the kit's reference parts and TorchRL's loss, from the same seed, and print whether the
     runs agree to ``atol`` and, where not, the first part that differs. With
     ``MINGLE_STRICT_CHECKS=1`` a difference raises ``AssertionError``."""
-    from mingle import exercises
-
     if n_iters < 1:
         raise ValueError(f"n_iters must be at least 1, got {n_iters}")
     missing = [name for name in PARTS if name not in parts]
     if missing:
         raise ValueError(f"parts lacks {missing}; it needs every one of {list(PARTS)}")
-    reference = {name: exercises.solution(name) for name in PARTS}
+    reference = {name: solution(name) for name in PARTS}
     with torch.random.fork_rng(devices=[]):
         expected = run_parts(settings, reference, n_iters)
     with torch.random.fork_rng(devices=[]):
@@ -263,6 +257,6 @@ def check_own_parts(settings: dict, parts: dict[str, Callable], n_iters: int, at
     )
     message = f"own parts: the runs differ ({where}); the first part that differs: {culprit}"
     print(message)
-    if os.environ.get(exercises.STRICT_ENV, "0") == "1":
+    if os.environ.get(STRICT_ENV, "0") == "1":
         raise AssertionError(f"strict checks: {message}")
     return False
