@@ -43,7 +43,8 @@ def test_colab_cell_installs_the_pinned_kit_only_in_colab(chapter):
     nb = jupytext.read(ROOT / f"{chapter}.md")
     first = next(c.source for c in nb.cells if c.cell_type == "code")
     assert 'if "google.colab" in sys.modules:' in first
-    assert f"git+{CONFIG['repository']['url']}" in first, "the repository URL must match _config.yml"
+    archive = f"{CONFIG['repository']['url']}/archive/refs/heads/main.zip"  # the tree without the run folders
+    assert archive in first, "the repository URL must match _config.yml"
     for pin in ("torchrl==0.14.1", "tensordict==0.14.3", "vmas==1.5.2"):
         assert pin in first
     assert not re.search(r"\btorch==", first), "Colab's own torch must be kept"

@@ -25,8 +25,10 @@ rm -rf "$VENV"
 "$PYTHON" -m venv "$VENV"
 "$VENV/bin/python" -m pip install -q --upgrade pip
 "$VENV/bin/python" -m pip install -q "$TORCH"
-# the chapters' Colab cell (Colab's torch is kept), the kit from this checkout:
-"$VENV/bin/python" -m pip install -q "mingle @ file://$ROOT" torchrl==0.14.1 tensordict==0.14.3 vmas==1.5.2
+# the chapters' Colab cell (Colab's torch is kept), the kit from this commit's source archive,
+# as GitHub serves it (export-ignore honoured; uncommitted changes are not in it):
+git -C "$ROOT" archive --format=zip -o "$VENV/mingle.zip" HEAD
+"$VENV/bin/python" -m pip install -q "mingle @ file://$VENV/mingle.zip" torchrl==0.14.1 tensordict==0.14.3 vmas==1.5.2
 # what Colab has preinstalled and the chapters use, plus the test runner
 "$VENV/bin/python" -m pip install -q ipykernel ipywidgets nbval pytest
 "$VENV/bin/python" - <<'PY'
