@@ -16,6 +16,7 @@ checkpoint records of it. A new kind of world is one more :class:`WorldKind` in 
 from __future__ import annotations
 
 import re
+from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import fields
 from typing import Any, ClassVar
@@ -39,7 +40,7 @@ def world_options() -> list[str]:
     return [f.name for f in fields(world_config.WorldConfig)]
 
 
-class WorldKind:
+class WorldKind(ABC):
     """What the trainer asks of a kind of world.
 
     ``world_metrics``: its steps carry the Mingle metrics and reward terms (success,
@@ -54,26 +55,26 @@ class WorldKind:
     stages: ClassVar[bool] = False
     renders: ClassVar[bool] = False
 
+    @abstractmethod
     def label(self, env: Mapping[str, Any]) -> str:
         """The world's name in a run folder's name."""
-        raise NotImplementedError
 
+    @abstractmethod
     def options(self, env: Mapping[str, Any]) -> dict[str, Any]:
         """The options the world is built with, from the ``env`` part."""
-        raise NotImplementedError
 
     def record(self, env: Mapping[str, Any]) -> dict[str, Any]:
         """What a checkpoint keeps of the world (its ``"env_kwargs"``)."""
         return self.options(env)
 
+    @abstractmethod
     def make(self, env: Mapping[str, Any], num_envs: int, seed: int, device: str | torch.device) -> EnvBase:
         """The TorchRL environment of the ``env`` part: ``num_envs`` worlds side by side."""
-        raise NotImplementedError
 
-    def check(self, env: Mapping[str, Any], where: str = "env.") -> None:
+    def check(self, env: Mapping[str, Any], where: str = "env.") -> None:  # noqa: B027 (optional hook)
         """Raise ``ValueError`` (its message led by ``where``) for options the world refuses."""
 
-    def upgrade(self, env: Any, learner_gamma: float) -> None:
+    def upgrade(self, env: Any, learner_gamma: float) -> None:  # noqa: B027 (optional hook)
         """Bring an ``env`` part written by an older kit up to date, in place."""
 
     @staticmethod
@@ -119,7 +120,7 @@ class MingleKind(WorldKind):
     def make(self, env: Mapping[str, Any], num_envs: int, seed: int, device: str | torch.device) -> EnvBase:
         return make_env(num_envs=num_envs, seed=seed, device=device, **self.options(env))
 
-    def check(self, env: Mapping[str, Any], where: str = "env.") -> None:
+    def check(self, env: Mapping[str, Any], where: str = "env.") -> None:  # noqa: B027 (optional hook)
         """:class:`~mingle.world.config.WorldConfig`'s checks of the world ``env`` makes, its message
         led by ``where`` and the option's name."""
         options = {k: v for k, v in self.options(env).items() if k != "horizon_as_terminal"}  # make_env's own
@@ -134,7 +135,7 @@ class MingleKind(WorldKind):
             name = re.match(r"\w*", message).group()  # reward_terms['t'] ... names reward_terms
             raise ValueError(f"{where}{message}" if name in allowed else f"{where[:-1]}: {message}") from None
 
-    def upgrade(self, env: Any, learner_gamma: float) -> None:
+    def upgrade(self, env: Any, learner_gamma: float) -> None:  # noqa: B027 (optional hook)
         """``env.gamma``, the discount of the potential-based ``progress`` term, is in the
         configuration since it stopped being taken from ``train.gamma`` unseen: a run folder
         from before gets the value its world was built with, the learner's."""
