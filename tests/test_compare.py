@@ -124,8 +124,13 @@ def test_evaluation_is_the_policy_on_unseen_episodes(first):
     env = mingle.make_env(num_envs=EPISODES, seed=10_000, **mingle.load_checkpoint(checkpoint)["env_kwargs"])
     policy = mingle.load_policy(checkpoint, env=env)
     record = results["arms"]["ippo"]["seeds"][1]["evaluation"]
-    assert record["mode"] == pytest.approx(mingle.evaluate(policy, env, EPISODES, seed=10_000, deterministic=True))
-    assert record["sampled"] == pytest.approx(mingle.evaluate(policy, env, EPISODES, seed=10_000, deterministic=False))
+
+    def as_filed(metrics: dict) -> dict:  # a results file holds an undefined value (nan) as null
+        return {k: None if v != v else v for k, v in metrics.items()}
+
+    for actions, deterministic in (("mode", True), ("sampled", False)):
+        again = mingle.evaluate(policy, env, EPISODES, seed=10_000, deterministic=deterministic)
+        assert record[actions] == pytest.approx(as_filed(again))
 
 
 def test_judge_in_evaluates_every_policy_in_the_world_it_names(first, tmp_path):

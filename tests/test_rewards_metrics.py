@@ -3,7 +3,7 @@
 import pytest
 import torch
 
-from mingle.world.metrics import summarize
+from mingle.world.metrics import episode_metrics, summarize
 
 from helpers import drive, hand_rollout, make_world
 
@@ -114,3 +114,28 @@ def test_proximity_ramps_from_the_safety_margin_to_contact():
         sc.place(pos=[[x, 0.0]], heading=[0.0], goal=[[-1.0, 0.0]])
         assert sc.view.clearance[0, 0].item() == pytest.approx(1.5 - 0.105 - x, abs=1e-5)
         assert step_terms(env, 0.0, 0.0)[1]["reward_proximity"] == pytest.approx(expected, abs=1e-4)
+
+
+def test_crowding_and_the_nearest_gap_against_hand_computed_gaps():
+    env, sc = make_world(layout="open", n_agents=3, spacing=0.3)
+    r = sc.world.agents[0].shape.radius  # 0.105 m
+    # centres 0.4 m and 0.8 m apart on a line: gaps 0.4 - 2r = 0.19 m (below spacing) and 0.59 m
+    sc.place(pos=[[0.0, 0.0], [0.4, 0.0], [1.2, 0.0]], heading=[0.0, 0.0, 0.0], goal=[[-1, 1], [0, 1], [1, 1]])
+    assert sc.metrics["min_gap_m"][0].tolist() == pytest.approx([0.4 - 2 * r, 0.4 - 2 * r, 0.8 - 2 * r], abs=1e-5)
+    assert sc.metrics["crowded"][0].tolist() == [1.0, 1.0, 0.0]
+
+
+def test_overshoots_count_each_time_a_robot_leaves_its_goal_after_arriving():
+    td = hand_rollout()
+    info = td["next", "agents", "info"]
+    # env 0, robot 0 arrives at step 1: on its goal at step 1, off at step 2, back at 3 -> one overshoot
+    info["on_goal"][0, :, 0, 0] = torch.tensor([0.0, 1.0, 0.0, 1.0])
+    info["on_goal"][0, 3, 1, 0] = 1.0  # robot 1 arrives at step 3 and stays
+    info["overshoots"] = ((info["arrived"] > 0) & (info["on_goal"] == 0)).float()
+    info["min_gap_m"] = torch.full_like(info["on_goal"], float("inf"))
+    info["min_gap_m"][0, 2, 1, 0] = 0.25
+    out = summarize(td, dt=0.1, min_idle_s=0.3)
+    assert out["overshoots"] == pytest.approx((1 + 0) / 2)  # one overshoot in env 0, none in env 1
+    each = episode_metrics(td, dt=0.1, min_idle_s=0.3)
+    assert each["overshoots"].tolist() == [1.0, 0.0]
+    assert each["min_gap_m"][0].item() == pytest.approx(0.25) and each["min_gap_m"][1].isnan()  # never finite

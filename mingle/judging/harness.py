@@ -272,6 +272,20 @@ def print_summary(results: dict) -> None:
     print("\n" + comparison_summary(results))
 
 
+def _command(args: argparse.Namespace, script: str, arms: list[str]) -> str:
+    """The command line that reproduces a results file: every option but the ones that do not change it."""
+    command = f"python benchmarks/{script} --seeds {args.seeds} --frames {args.frames}"
+    if args.first_seed:
+        command += f" --first-seed {args.first_seed}"
+    command += f" --episodes {args.episodes} --eval-seed {args.eval_seed} --threads {args.threads}"
+    if args.arms != arms:
+        command += " --arms " + " ".join(args.arms)
+    if args.runs != "runs":
+        command += f" --runs {args.runs}"
+    command += "".join(f" '{o}'" if " " in o else f" {o}" for o in args.overrides)
+    return command
+
+
 def cli(
     name: str,
     arms: dict[str, list[str]],
@@ -286,7 +300,7 @@ def cli(
     finish: Callable[[dict, Path], None] | None = None,
 ) -> dict:
     """A benchmark's command line: ``--seeds N --frames F --episodes E --eval-seed S --threads T
-    [--arms A B ...] [--eval-only] [--runs DIR] [--out DIR] [--conditions TEXT] [overrides ...]``
+    [--arms A B ...] [--eval-only | --train-only] [--runs DIR] [--out DIR] [--conditions TEXT] [overrides ...]``
     (overrides go to every arm). ``--out``: where the results file and the plots go instead of
     ``mingle/results`` and ``benchmarks/results``, so a run of your own keeps the kit's results.
 
@@ -304,6 +318,9 @@ def cli(
     parser.add_argument("--threads", type=int, default=2, help="torch threads")
     parser.add_argument("--arms", nargs="+", choices=list(arms), default=list(arms), help="a subset of the arms")
     parser.add_argument("--eval-only", action="store_true", help="evaluate the existing runs, train nothing")
+    parser.add_argument(
+        "--train-only", action="store_true", help="train what has not finished, write no results (a second process)"
+    )
     parser.add_argument("--runs", default="runs", help="where the run folders go (<runs>/<name>/<arm>/seed<s>)")
     parser.add_argument("--out", default=None, help="folder for the results file and plots (default: the kit's)")
     parser.add_argument(
@@ -315,22 +332,19 @@ def cli(
         parser.error(f"--episodes must be >= 200 for a results file, got {args.episodes}")
     if args.seeds < 1 or args.frames < 1 or args.first_seed < 0:
         parser.error("--seeds and --frames must be positive, --first-seed >= 0")
-    command = f"python benchmarks/{script or name + '.py'} --seeds {args.seeds} --frames {args.frames}"
-    if args.first_seed:
-        command += f" --first-seed {args.first_seed}"
-    command += f" --episodes {args.episodes} --eval-seed {args.eval_seed} --threads {args.threads}"
-    if args.arms != list(arms):
-        command += " --arms " + " ".join(args.arms)
-    if args.runs != "runs":
-        command += f" --runs {args.runs}"
-    command += "".join(f" '{o}'" if " " in o else f" {o}" for o in args.overrides)
+    command = _command(args, script or name + ".py", list(arms))
     chosen = {arm: [*arms[arm], *args.overrides] for arm in args.arms}
+    seeds = list(range(args.first_seed, args.first_seed + args.seeds))
+    if args.train_only:  # another process judges them all later, with --eval-only
+        torch.set_num_threads(args.threads)
+        _train_arms(name, chosen, _seeds(seeds, args.eval_seed), args.frames, args.runs, eval_only=False)
+        return {}
     if compare is not None and not set(compare) <= set(chosen):
         compare = None
     return run_comparison(
         name,
         chosen,
-        list(range(args.first_seed, args.first_seed + args.seeds)),
+        seeds,
         args.frames,
         episodes=args.episodes,
         eval_seed=args.eval_seed,

@@ -64,7 +64,9 @@ class StepMetric:
     """A per-robot flag or measure in every step's info (float; 1.0 means true): ``value`` of the
     step's view and the episode's record so far (``time_to_goal`` [B, N] s, ``success`` [B]),
     [B, N]. ``summary``: how :func:`episode_metrics` reports it under its own name: ``"mean"``
-    (over the episode's steps and robots) or ``None`` (the built-ins, which it reads by name)."""
+    (over the episode's steps and robots), ``"min"`` (the smallest value of the episode, nan
+    if it is never finite), ``"count"`` (times the flag turned on, summed over the robots) or
+    ``None`` (the built-ins, which it reads by name)."""
 
     value: Callable[[StepView, Mapping[str, Tensor]], Tensor]
     summary: str | None = None
@@ -81,6 +83,10 @@ STEP_METRICS: dict[str, StepMetric] = {
     "idle": StepMetric(lambda v, r: v.idle),
     "blocked": StepMetric(lambda v, r: v.blocked),
     "success": StepMetric(lambda v, r: r["success"][:, None].expand_as(v.on_goal)),
+    # what the assignment's refinements target (issue 29): leaving the goal, and crowding
+    "overshoots": StepMetric(lambda v, r: v.arrived & ~v.on_goal, summary="count"),  # left the goal after arriving
+    "crowded": StepMetric(lambda v, r: v.neighbour_gap < v.spacing, summary="mean"),  # gap below ``spacing``
+    "min_gap_m": StepMetric(lambda v, r: v.neighbour_gap, summary="min"),  # m to the nearest robot
 }
 #: Their names (the keys every step's info holds besides the reward terms).
 METRIC_KEYS = tuple(STEP_METRICS)
@@ -165,10 +171,15 @@ def episode_metrics(rollout, dt: float = 0.1, min_idle_s: float = 2.0, stuck_s: 
     n_arrived = arrived.sum(-1)
     mean_ttg = torch.where(n_arrived > 0, ttg.nan_to_num(0.0).sum(-1) / n_arrived.clamp_min(1), float("nan"))
     any_contact = sum(flag(k) for k in ("collision_agent", "collision_wall", "collision_obstacle")).sum((1, 2))
-    extra = {  # a metric declared to be summarised by its mean over the episode
-        name: flag(name).sum((1, 2)) / (live.sum((1, 2)) * info[name].shape[2])
+    summaries = {  # how a declared metric is summarised over the episode's live steps and robots
+        "mean": lambda k: flag(k).sum((1, 2)) / (live.sum((1, 2)) * info[k].shape[2]),
+        "min": lambda k: _episode_min(info[k].squeeze(-1), live),
+        "count": lambda k: onsets(k).float(),
+    }
+    extra = {
+        name: summaries[m.summary](name)
         for name, m in STEP_METRICS.items()
-        if m.summary == "mean" and name in info.keys()
+        if m.summary is not None and name in info.keys()
     }
     return {
         **extra,
@@ -185,6 +196,12 @@ def episode_metrics(rollout, dt: float = 0.1, min_idle_s: float = 2.0, stuck_s: 
         "deadlock_rate": deadlocked.float(),
         "time_to_goal_s": ttg,
     }
+
+
+def _episode_min(x: Tensor, live: Tensor) -> Tensor:
+    """The smallest finite value of each episode's live steps [B, T, N] -> [B], nan if none."""
+    x = torch.where(live & x.isfinite(), x, torch.full_like(x, float("inf"))).flatten(1).amin(-1)
+    return torch.where(x.isfinite(), x, torch.full_like(x, float("nan")))
 
 
 def summarize(rollout, dt: float = 0.1, min_idle_s: float = 2.0, stuck_s: float = 3.0) -> dict[str, float]:
