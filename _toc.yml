@@ -29,4 +29,5 @@ parts:
       - file: book/kit
       - file: book/results
       - file: book/glossary
+      - file: book/reference
       - file: book/references

@@ -3,7 +3,9 @@
 Two worlds, each with one base arm that every term's arm extends (``BASE``, spelled out so that
 a change of the kit's defaults does not move the comparison), 600k frames a run:
 
-- ``crowd``: four robots through ``corridor``'s 0.6 m passage. They bunch up and queue.
+- ``crowd``: three robots through ``corridor``'s 0.6 m passage. They bunch up and queue. (It was
+  four at first; that base arm's training success was 0.02 at 420k of the first pilot run's 600k
+  frames, too low to judge success by, so it became three before any evaluation.)
   ``spacing`` targets ``crowded`` (share of robot-steps with a gap under 0.3 m), ``deadlock``
   targets ``deadlock_rate``, ``coordination`` targets ``mean_time_to_goal_s``.
 - ``tight``: two robots, ``goal_radius`` 0.05 m. A robot arrives and drifts off its goal.
@@ -19,6 +21,7 @@ Writes ``mingle/results/reward_terms.json``::
 from __future__ import annotations
 
 from mingle.judging import ACTIONS, cli, compare_arms
+from mingle.judging.plots import plot_term_effects
 
 BASE = [
     "env.layout=corridor",
@@ -30,7 +33,7 @@ BASE = [
     "train.entropy_coeff=1e-2",
     "log.gif=false",
 ]
-WORLDS = {"crowd": ["env.n_agents=4"], "tight": ["env.n_agents=2", "++env.goal_radius=0.05"]}
+WORLDS = {"crowd": ["env.n_agents=3"], "tight": ["env.n_agents=2", "++env.goal_radius=0.05"]}
 TERMS = {  # term: (world, target metric (lower is better), the two weights)
     "spacing": ("crowd", "crowded", (0.1, 0.5)),
     "deadlock": ("crowd", "deadlock_rate", (0.05, 0.2)),
@@ -60,15 +63,29 @@ def finish(results: dict, plots) -> None:
         if not tried or f"{w}_base" not in arms:
             continue
         best, base = min(tried, key=lambda a: mean(a, target)), f"{w}_base"
-        gain, cost = 1 - mean(best, target) / max(mean(base, target), 1e-9), mean(base, "success_rate") - mean(best, "success_rate")
-        rows[t] = {"world": w, "target": target, "arm": best, "target_reduction": gain, "success_drop": cost}
+        gain, cost = (
+            1 - mean(best, target) / max(mean(base, target), 1e-9),
+            mean(base, "success_rate") - mean(best, "success_rate"),
+        )
+        rows[t] = {"world": w, "target": target, "arm": best, "base_target": mean(base, target)}
+        rows[t] |= {"target_reduction": gain, "success_drop": cost}
         rows[t]["passes"] = gain >= 0.10 and cost <= 0.05
         rows[t]["target_comparison"] = compare_arms(best, arms[best]["seeds"], base, arms[base]["seeds"], target)
         rows[t]["success_comparison"] = compare_arms(best, arms[best]["seeds"], base, arms[base]["seeds"])
         print(f"{t}: {best} {target} {gain:+.0%} vs base, success {-cost:+.3f}, passes={rows[t]['passes']}")
     results["terms"] = rows
+    if rows:
+        plot_term_effects(results, plots / "reward_terms_effects.png")
 
 
 if __name__ == "__main__":
     about = __doc__.splitlines()[0]
-    cli("reward_terms", ARMS, compare=("spacing_0.5", "crowd_base"), seeds=3, frames=600_000, description=about, finish=finish)
+    cli(
+        "reward_terms",
+        ARMS,
+        compare=("spacing_0.5", "crowd_base"),
+        seeds=3,
+        frames=600_000,
+        description=about,
+        finish=finish,
+    )

@@ -268,6 +268,19 @@ def test_eval_only_trains_nothing_and_needs_every_run(first, monkeypatch):
     assert counter.runs == [] and not (root / "runs" / "tiny" / "mappo" / "seed2").exists()
 
 
+def test_train_only_trains_the_missing_seeds_and_writes_nothing(first, monkeypatch, tmp_path):
+    root, _, _ = first
+    counter = Counter(mingle.train)
+    monkeypatch.setattr(harness, "train", counter)
+    monkeypatch.setattr(harness, "RESULTS", tmp_path)
+    runs = tmp_path / "runs"
+    shutil.copytree(root / "runs" / "tiny", runs / "tiny")  # seeds 0 and 1 of both arms, finished
+    argv = ["--seeds", "3", "--frames", str(FRAMES), "--threads", "1", "--arms", "ippo", "--runs", str(runs)]
+    assert harness.cli("tiny", ARMS, argv=[*argv, "--train-only"]) == {}
+    assert counter.runs == [f"{runs}/tiny/ippo/seed2"]  # only the missing seed of the chosen arm
+    assert not list(tmp_path.glob("*.json"))
+
+
 def test_command_line_records_its_command(first, monkeypatch, capsys):
     root, _, _ = first
     counter = Counter(mingle.train)

@@ -145,7 +145,9 @@ def calm_option(monkeypatch):
     """A world option ``calm`` (m/s) declared once, as a field with its rule, that stages may change."""
     rule = world_config.number(0, 1, words="a speed in [0.0, 1.0] m/s")
     spec = field(default=0.0, metadata={"rule": rule, "listed": True, "stage": True})
-    extended = make_dataclass("WorldConfig", [("calm", float, spec)], bases=(world_config.WorldConfig,), frozen=True)
+    doc = "Attributes:\n    calm: the top speed (m/s) of a calm robot."  # its meaning, for options_table
+    base, namespace = (world_config.WorldConfig,), {"__doc__": doc}
+    extended = make_dataclass("WorldConfig", [("calm", float, spec)], bases=base, frozen=True, namespace=namespace)
     monkeypatch.setattr(world_config, "WorldConfig", extended)
     return "calm"
 
@@ -165,7 +167,8 @@ def test_a_world_option_declared_once_is_taken_everywhere(calm_option):
     cfg.curriculum = {"name": "c", "stages": [{"name": "slow", "calm": 0.1}, {"name": "fast", "calm": 3.0}]}
     with pytest.raises(ValueError, match="curriculum stage 'fast': env.calm must be a speed"):
         check_config(cfg)
-    assert "| `calm` | `0.0` | a speed in [0.0, 1.0] m/s |" in world_config.options_table()
+    row = "| `calm` | `0.0` | a speed in [0.0, 1.0] m/s | the top speed (m/s) of a calm robot. |"
+    assert row in world_config.options_table()
 
 
 def test_without_its_declaration_the_option_is_refused():

@@ -189,3 +189,52 @@ def plot_stage_curves(results: dict, path: str | Path) -> None:
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
     plt.close(fig)
+
+
+def plot_term_effects(results: dict, path: str | Path | None = None) -> Figure:
+    """A row per reward term of a ``reward_terms`` results file: on the left its effect on the
+    metric it targets, relative to its world's base arm (%), on the right its effect on success
+    (difference), each per way of acting with Welch's interval over seeds. Saved to ``path``
+    when given; returns the figure.
+
+    >>> fig = plot_term_effects(benchmark_results("reward_terms"))
+    >>> [ax.get_title() for ax in fig.axes]
+    ['effect on the targeted metric (% of the base)', 'effect on success (difference)']
+    """
+    terms = results["terms"]
+    fig = Figure(figsize=(10, 0.7 * len(terms) + 1.6), dpi=110)
+    panels = (
+        ("target_comparison", "effect on the targeted metric (% of the base)"),
+        ("success_comparison", "effect on success (difference)"),
+    )
+    for p, (key, title) in enumerate(panels):
+        ax = fig.add_subplot(1, 2, p + 1)
+        for i, row in enumerate(terms.values()):
+            scale = 100 / row["base_target"] if key == "target_comparison" and row.get("base_target") else 1.0
+            for j, actions in enumerate(ACTIONS):
+                c = row[key][actions]
+                y, w = i + (j - 0.5) * 0.3, c["welch_interval"]
+                err = None if w is None else [[(c["difference"] - w[0]) * scale], [(w[1] - c["difference"]) * scale]]
+                ax.errorbar(
+                    [c["difference"] * scale],
+                    [y],
+                    xerr=err,
+                    fmt=MARKERS[j],
+                    color=COLOURS[j],
+                    capsize=3,
+                    label=actions if i == 0 else None,
+                )
+        ax.axvline(0, color="k", lw=0.8)
+        ax.set_yticks(
+            range(len(terms)),
+            [f"{n} ({r['arm'].rsplit('_', 1)[-1]})\n{r['target']}" for n, r in terms.items()],
+            fontsize=8,
+        )
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+        ax.invert_yaxis()
+    fig.axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path)
+    return fig

@@ -18,7 +18,9 @@ ValueError: door_period must be a pair (low, high) of finite numbers > 0.0 with 
 
 from __future__ import annotations
 
+import inspect
 import math
+import re
 from collections.abc import Callable, Mapping
 from dataclasses import MISSING, dataclass, field, fields, replace
 from functools import cached_property
@@ -316,9 +318,12 @@ class WorldConfig:
             actor then acts on what a robot senses only).
         idle_speed: below this speed (m/s) and ``idle_turn_rate`` (rad/s) a robot away from
             its goal counts as idle.
+        idle_turn_rate: the turn rate (rad/s) below which, with ``idle_speed``, a robot counts as idle.
         blocked_distance: a robot is blocked when something is this close (m, from its centre)
             within ``blocked_sector`` degrees either side of its heading and it makes less
             than ``idle_speed`` of progress towards its goal.
+        blocked_sector: half-width (degrees) of the sector ahead, either side of the heading, whose
+            LiDAR beams ``blocked_distance`` is measured along.
         safety_margin: clearance (m) below which the ``proximity`` reward term starts to bite,
             and that the safety filter keeps free.
         safety_filter: cap each robot's forward speed from its own LiDAR scan so that it stops
@@ -520,11 +525,68 @@ class WorldConfig:
         return {**DEFAULT_REWARD_WEIGHTS, **extra, **{k: float(v) for k, v in self.reward.items()}}
 
 
+DOC_SECTIONS = ("Args:", "Attributes:")  # the headers under which a class documents its options
+_ROLE = re.compile(r":[\w:]+:`(~?)([^`]+)`")  # a Sphinx role, :class:`~a.b.C`, shown as code (``C``)
+
+
+def option_meanings(cls: type | None = None) -> dict[str, str]:
+    """Each option's meaning, from the ``Attributes:`` (or ``Args:``) entries of the docstrings of
+    ``cls`` (default :class:`WorldConfig`) and its bases, nearest first: ``name: meaning``, over
+    several indented lines joined into one, Sphinx roles as code."""
+    out: dict[str, str] = {}
+    for klass in (cls or WorldConfig).__mro__:
+        for name, text in _doc_entries(inspect.cleandoc(klass.__dict__.get("__doc__") or "")).items():
+            out.setdefault(name, _ROLE.sub(_role_as_code, text))
+    return out
+
+
+def _role_as_code(m: re.Match) -> str:
+    """A Sphinx role as a code span: ``~`` keeps the last part of the name, as Sphinx shows it."""
+    return f"``{m.group(2).rsplit('.', 1)[-1] if m.group(1) else m.group(2)}``"
+
+
+def _doc_entries(doc: str) -> dict[str, str]:
+    """``name -> meaning`` of the entries under a docstring's ``Args:``/``Attributes:`` header."""
+    entries: dict[str, list[str]] = {}
+    indent, name = None, None
+    lines = doc.splitlines()
+    start = next((i + 1 for i, line in enumerate(lines) if line.strip() in DOC_SECTIONS), len(lines))
+    for line in lines[start:]:
+        if not line.strip():
+            continue
+        depth = len(line) - len(line.lstrip())
+        indent = depth if indent is None else indent
+        if depth < indent:  # the section has ended
+            break
+        entry = re.fullmatch(r"(\w+): (.*)", line.strip()) if depth == indent else None
+        if entry:
+            name = entry.group(1)
+            entries[name] = [entry.group(2)]
+        elif name is not None:  # a continuation line of the entry above
+            entries[name].append(line.strip())
+    return {k: " ".join(v) for k, v in entries.items()}
+
+
+def _cell(text: str) -> str:
+    """``text`` as one Markdown table cell (a ``|`` would end the cell)."""
+    return text.replace("|", "\\|")
+
+
 def options_table() -> str:
-    """A Markdown table of every world option as declared: its name, default and what it allows
-    (units in the allowed range's words; each option's meaning: :class:`WorldConfig`'s docstring)."""
-    rows = ["| option | default | allowed |", "| --- | --- | --- |"]
+    """A Markdown table of every world option as declared: its name, default, what it allows
+    (units in the allowed range's words) and its meaning (:class:`WorldConfig`'s docstring).
+
+    Raises ``ValueError`` naming any option the docstring does not document.
+    """
+    meanings = option_meanings()
+    missing = [f.name for f in fields(WorldConfig) if f.name not in meanings]
+    if missing:
+        raise ValueError(
+            f"world option(s) {missing} have no entry in WorldConfig's docstring: add `name: meaning` under Attributes:"
+        )
+    rows = ["| option | default | allowed | meaning |", "| --- | --- | --- | --- |"]
     for f in fields(WorldConfig):
         default = f.default_factory() if f.default_factory is not MISSING else f.default
-        rows.append(f"| `{f.name}` | `{default!r}` | {f.metadata['rule'].allowed} |")
+        cells = (f"`{f.name}`", f"`{default!r}`", f.metadata["rule"].allowed, meanings[f.name])
+        rows.append("| " + " | ".join(map(_cell, cells)) + " |")
     return "\n".join(rows)

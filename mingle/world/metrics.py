@@ -66,30 +66,102 @@ class StepMetric:
     [B, N]. ``summary``: how :func:`episode_metrics` reports it under its own name: ``"mean"``
     (over the episode's steps and robots), ``"min"`` (the smallest value of the episode, nan
     if it is never finite), ``"count"`` (times the flag turned on, summed over the robots) or
-    ``None`` (the built-ins, which it reads by name)."""
+    ``None`` (the built-ins, which it reads by name). ``meaning``: what one step's value says, in
+    words with units, for :func:`metrics_table`."""
 
     value: Callable[[StepView, Mapping[str, Tensor]], Tensor]
     summary: str | None = None
+    meaning: str = ""
 
 
 #: The per-step metrics by name, in the order of each step's info: declared here, once.
 STEP_METRICS: dict[str, StepMetric] = {
-    "on_goal": StepMetric(lambda v, r: v.on_goal),
-    "arrived": StepMetric(lambda v, r: v.arrived),
-    "time_to_goal": StepMetric(lambda v, r: r["time_to_goal"]),  # s, since the reset, of the first arrival
-    "collision_agent": StepMetric(lambda v, r: v.contact_agent),
-    "collision_wall": StepMetric(lambda v, r: v.contact_wall),
-    "collision_obstacle": StepMetric(lambda v, r: v.contact_obstacle),
-    "idle": StepMetric(lambda v, r: v.idle),
-    "blocked": StepMetric(lambda v, r: v.blocked),
-    "success": StepMetric(lambda v, r: r["success"][:, None].expand_as(v.on_goal)),
+    "on_goal": StepMetric(
+        lambda v, r: v.on_goal,
+        meaning="1 while the robot's centre is within ``goal_radius`` (m) of its goal; ``deadlock_rate`` "
+        "reads it at the last step",
+    ),
+    "arrived": StepMetric(
+        lambda v, r: v.arrived,
+        meaning="1 from the robot's first step on its goal to the end of the episode, even after it leaves; "
+        "``arrival_rate`` is the share of the team with it at the last step",
+    ),
+    "time_to_goal": StepMetric(
+        lambda v, r: r["time_to_goal"],  # s, since the reset, of the first arrival
+        meaning="seconds from the reset to the robot's first arrival (the time so far until it arrives); "
+        "``time_to_goal_s`` and ``mean_time_to_goal_s`` read it at the last step, for the robots that arrived",
+    ),
+    "collision_agent": StepMetric(
+        lambda v, r: v.contact_agent,
+        meaning="1 while the robot touches another robot (centres closer than the sum of the radii); "
+        "``collisions_agent_agent`` counts the contacts begun, ``collision_free_rate`` the episodes with none",
+    ),
+    "collision_wall": StepMetric(
+        lambda v, r: v.contact_wall,
+        meaning="1 while the robot touches a wall (its centre closer to it than its radius); "
+        "``collisions_agent_wall`` counts the contacts begun",
+    ),
+    "collision_obstacle": StepMetric(
+        lambda v, r: v.contact_obstacle,
+        meaning="1 while the robot touches a door, a barrier or a round obstacle; "
+        "``collisions_agent_obstacle`` counts the contacts begun",
+    ),
+    "idle": StepMetric(
+        lambda v, r: v.idle,
+        meaning="1 while the robot is away from its goal, slower than ``idle_speed`` (m/s) and turning slower "
+        "than ``idle_turn_rate`` (rad/s); ``idle_agents`` counts the robots idle for ``idle_report_s`` "
+        "in total, and ``deadlock_rate`` reads it",
+    ),
+    "blocked": StepMetric(
+        lambda v, r: v.blocked,
+        meaning="1 while the robot is away from its goal, something lies within ``blocked_distance`` (m) "
+        "in the ``blocked_sector`` ahead and it gains less than ``idle_speed * dt`` m towards its goal; "
+        "``blocked_agents`` counts the robots blocked for ``idle_report_s`` in total, and ``deadlock_rate`` reads it",
+    ),
+    "success": StepMetric(
+        lambda v, r: r["success"][:, None].expand_as(v.on_goal),
+        meaning="1 for every robot from the first step at which the whole team is on its goals to the end "
+        "of the episode; ``success_rate`` reads it at the last step",
+    ),
     # what the assignment's refinements target (issue 29): leaving the goal, and crowding
-    "overshoots": StepMetric(lambda v, r: v.arrived & ~v.on_goal, summary="count"),  # left the goal after arriving
-    "crowded": StepMetric(lambda v, r: v.neighbour_gap < v.spacing, summary="mean"),  # gap below ``spacing``
-    "min_gap_m": StepMetric(lambda v, r: v.neighbour_gap, summary="min"),  # m to the nearest robot
+    "overshoots": StepMetric(
+        lambda v, r: v.arrived & ~v.on_goal,  # left the goal after arriving
+        summary="count",
+        meaning="1 while the robot is off its goal after having arrived on it (it overshot or drove away)",
+    ),
+    "crowded": StepMetric(
+        lambda v, r: v.neighbour_gap < v.spacing,  # gap below ``spacing``
+        summary="mean",
+        meaning="1 while the gap to the nearest other robot (m, surface to surface) is below ``spacing``",
+    ),
+    "min_gap_m": StepMetric(
+        lambda v, r: v.neighbour_gap,  # m to the nearest robot
+        summary="min",
+        meaning="the gap (m, surface to surface) to the nearest other robot, inf when the robot is alone",
+    ),
 }
 #: Their names (the keys every step's info holds besides the reward terms).
 METRIC_KEYS = tuple(STEP_METRICS)
+
+
+#: What each ``summary`` gives per episode, in words, for :func:`metrics_table`.
+SUMMARIES = {
+    "mean": "its mean over the episode's steps and robots",
+    "min": "its smallest value in the episode (nan if never finite)",
+    "count": "the times it turned on, summed over the robots",
+    None: "built in: the episode metrics its meaning names",
+}
+
+
+def metrics_table() -> str:
+    """A Markdown table of every declared :data:`STEP_METRICS`: its name, how
+    :func:`episode_metrics` summarises it per episode and what one step's value means."""
+    rows = ["| metric | per episode | meaning |", "| --- | --- | --- |"]
+    for name, m in STEP_METRICS.items():
+        summary = SUMMARIES[m.summary] if m.summary is None else f"`{name}`: {SUMMARIES[m.summary]}"
+        cells = (f"`{name}`", summary, m.meaning)
+        rows.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(rows)
 
 
 def step_metrics(view: StepView, record: Mapping[str, Tensor]) -> dict[str, Tensor]:
