@@ -762,6 +762,10 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
         lambda: benchmark_results("reproduce_shaping_corridor_amd_epyc"),
         render_reproduce,
     ),
+    "reproduce_shaping_corridor_amd_epyc_after": (
+        lambda: benchmark_results("reproduce_shaping_corridor_amd_epyc_after"),
+        render_reproduce,
+    ),
     "parity_navigation": (lambda: benchmark_results("parity_navigation"), render_parity),
     "noise_training": (lambda: benchmark_results("noise_training"), render_noise_training),
     "book_build": (lambda: optional_results("book_build"), render_book_build),
