@@ -215,3 +215,24 @@ def test_a_narrow_strip_by_the_boundary_still_holds_robots():
     sc = scenario_of(env)
     assert sc.metrics["collision_wall"].sum() == 0
     assert bool((sc.view.pos[..., 0] >= -1.5 + 0.105).all())
+
+
+def test_neighbour_motion_is_what_the_nearest_robot_broadcasts():
+    env, sc = mingle.make_world(layout="open", n_agents=3, neighbour_motion=True, neighbour_range=1.0)
+    at = sc.observation_layout()
+    # robot 0 faces +x; robot 1 (0.5 m ahead) faces +y and sits on its goal; robot 2 is 2 m away, out of range of 0
+    sc.place(
+        pos=[[0.0, 0.0], [0.5, 0.0], [0.0, 2.0]],
+        heading=[0.0, math.pi / 2, math.pi],
+        goal=[[1, 1], [0.5, 0.0], [1, -1]],
+    )
+    o0, o1, o2 = (sc.observation(a)[0] for a in sc.world.agents)
+    assert o0[at["neighbour_heading_cos_sin"]].tolist() == pytest.approx([0.0, 1.0], abs=1e-6)  # +90 degrees
+    assert o0[at["neighbour_on_goal"]].item() == 1.0 and o0[at["neighbour_speed"]].item() == 0.0
+    assert o1[at["neighbour_heading_cos_sin"]].tolist() == pytest.approx([0.0, -1.0], abs=1e-6)  # robot 0, seen from 1
+    assert o1[at["neighbour_on_goal"]].item() == 0.0
+    # robot 2's nearest is 2 m away, beyond neighbour_range: nothing seen, nothing heard
+    assert o2[at["neighbour_heading_cos_sin"]].tolist() == [0.0, 0.0] and o2[at["neighbour_on_goal"]].item() == 0.0
+    _, plain = mingle.make_world(layout="open", n_agents=3)  # off by default: existing checkpoints' observation
+    assert "neighbour_on_goal" not in plain.observation_layout()
+    assert sum(p.width for p in plain.observation_parts()) == sum(p.width for p in sc.observation_parts()) - 4

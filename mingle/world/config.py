@@ -286,6 +286,10 @@ class WorldConfig:
         goal_radius: a robot is on its goal when its centre is this close (0.1 m).
         neighbour_range: the nearest other robot is observed within this range (3.5 m, the
             LiDAR's reach).
+        neighbour_motion: each robot also observes its nearest neighbour's heading relative
+            to its own (cos, sin), its forward speed (m/s) and whether it is on its goal (1:
+            parked), as a robot would hear them from a teammate's broadcast. Off by default,
+            so existing checkpoints keep their observation.
         door_beacon: each robot also observes its nearest door (position, open flag, time to
             the next switch), as a door with a status light would show it.
         door_hold: a door due to close stays open while a robot stands in its doorway, as
@@ -353,6 +357,7 @@ class WorldConfig:
     lidar_occluded: tuple[tuple[float, float], ...] = _rule(SECTORS, ())
     goal_radius: float = _rule(POSITIVE, 0.1)
     neighbour_range: float = _rule(POSITIVE, 3.5)
+    neighbour_motion: bool = _rule(FLAG, False)
     door_beacon: bool = _rule(FLAG, True)
     door_hold: bool = _rule(FLAG, True)
     door_period: tuple[float, float] | None = _rule(DOOR_PERIOD, None, stage=True)

@@ -489,6 +489,8 @@ class MingleScenario(BaseScenario):
     def _build_observation_parts(self) -> list[Part]:
         parts = [Part("lidar", self.lidar.n_rays), Part("goal_distance", 1), Part("goal_bearing_cos_sin", 2)]
         parts += [Part("speed", 1), Part("turn_rate", 1), Part("neighbour_offset", 2), Part("neighbour_seen", 1)]
+        if self.cfg.neighbour_motion:
+            parts += [Part("neighbour_heading_cos_sin", 2), Part("neighbour_speed", 1), Part("neighbour_on_goal", 1)]
         if self.cfg.door_beacon:
             parts += [Part("door_offset", 2), Part("door_open", 1), Part("door_switch_in", 1)]
         if self.cfg.time_in_obs:
@@ -519,6 +521,12 @@ class MingleScenario(BaseScenario):
             seen = nearest <= self.cfg.neighbour_range
             offset = torch.gather(rel, 2, j[..., None, None].expand(-1, -1, 1, 2)).squeeze(2)
             values.update(neighbour_offset=to_body(offset) * seen[..., None], neighbour_seen=seen[..., None].float())
+            if self.cfg.neighbour_motion:  # what the nearest robot broadcasts, zero when out of range
+                turn = torch.gather(v.heading, 1, j) - v.heading  # its heading relative to mine (rad)
+                mask = seen[..., None].float()
+                values["neighbour_heading_cos_sin"] = torch.stack((turn.cos(), turn.sin()), -1) * mask
+                values["neighbour_speed"] = torch.gather(v.speed, 1, j)[..., None] * mask
+                values["neighbour_on_goal"] = torch.gather(v.on_goal.float(), 1, j)[..., None] * mask
         if self.cfg.door_beacon and len(self.doors):  # without doors the beacon's parts stay zero
             centres = self.doors.centres()  # [D, 2]
             rel = centres[None, None] - v.pos.unsqueeze(2)  # [B, N, D, 2]
