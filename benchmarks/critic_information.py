@@ -26,7 +26,7 @@ TEAMS = {  # world: its MAPPO teams' final checkpoints
     "team_corridor": [ROOT / f"mappo_vs_ippo/mappo/seed{s}/checkpoints/final.pt" for s in range(5)],
     **{
         c: [ROOT / f"pilots/ctde_pilot/{c}_mappo/seed{s}/checkpoints/final.pt" for s in (100, 101)]
-        for c in ("blind", "six", "six_blind", "doors_hidden")
+        for c in ("blind", "doors_hidden")  # the two whose teams leave the floor (six: no success at all)
     },
 }
 

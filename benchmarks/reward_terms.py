@@ -17,9 +17,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mingle.judging import cli
+from mingle.judging import benchmark_results, cli
 from mingle.judging.plots import plot_term_effects
-from mingle.judging.terms import pick_by_logs, term_effect
+from mingle.judging.terms import confirm_into, pick_by_logs, term_effect
 
 BASE = (
     "env.layout=corridor env.num_envs=100 train.frames_per_batch=30000 train.minibatch_size=3000 train.epochs=5 "
@@ -35,6 +35,7 @@ TERMS = {  # term: (world, target metric (lower is better), the two weights)
 }
 ARMS = {f"{w}_base": [*BASE, *extra] for w, extra in WORLDS.items()}
 ARMS |= {f"{t}_{x}": [*ARMS[f"{w}_base"], f"+env.reward.{t}={x}"] for t, (w, _, xs) in TERMS.items() for x in xs}
+GAIN, DROP = 0.10, 0.05  # the screen's bar: the target at least 10% lower, success at most 0.05 lower
 RULE = (
     "per term, the weight with the lower mean target over the last 3 training batches of pilot seed 200 goes on "
     "to seeds 201-202; the term passes the screen if there the target (mean over 3 seeds and both ways of acting) "
@@ -55,12 +56,17 @@ def choose(runs: str | Path = "runs/pilots") -> dict[str, dict]:
 
 
 def finish(results: dict, plots: Path) -> None:
-    """Per term: the weight chosen, its effect on its target and on success against the base."""
+    """Per term: the weight chosen, its effect on its target and on success against the base;
+    on confirmation seeds (below 100), the passing terms' effects kept beside the screen."""
+    if all(s["seed"] < 100 for arm in results["arms"].values() for s in arm["seeds"]):
+        merged = confirm_into(benchmark_results("reward_terms"), dict(results), GAIN, DROP)
+        results.clear()
+        return results.update(merged)
     results["selection_rule"], results["weight_choice"], results["terms"] = RULE, choose(), {}
     for t, (w, target, _) in TERMS.items():
         arm = results["weight_choice"].get(t, {}).get("arm")
         if arm in results["arms"] and f"{w}_base" in results["arms"]:
-            row = term_effect(results["arms"], arm, f"{w}_base", target, min_gain=0.10, max_drop=0.05)
+            row = term_effect(results["arms"], arm, f"{w}_base", target, min_gain=GAIN, max_drop=DROP)
             results["terms"][t] = {"world": w, **row}
             print(f"{t}: {arm} {target} {row['target_reduction']:+.0%}, passes={row['passes']}")
     if results["terms"]:

@@ -124,3 +124,5 @@
   source: "LDS-01 range, LDS01_MIN_RANGE and LDS01_MAX_RANGE in mingle/world/sensing.py (TurtleBot3 e-Manual)"
 - number: "2.737"
   source: "the final mean episode reward the TorchRL multi-agent PPO tutorial prints (its published output)"
+- number: "10%"
+  source: "the reward-term screen's bar, GAIN in benchmarks/reward_terms.py (a rule fixed before any result)"

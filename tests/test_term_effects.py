@@ -2,7 +2,7 @@
 
 import pytest
 
-from mingle.judging.terms import pick_by_logs, term_effect
+from mingle.judging.terms import confirm_into, pick_by_logs, term_effect
 
 
 def seeds(success, target):
@@ -32,3 +32,22 @@ def test_a_term_passes_only_with_its_target_down_and_success_kept():
     assert row["passes"] and row["target_comparison"]["sampled"]["difference"] == pytest.approx(-0.15)
     row = term_effect(arms, "costly", "base", "crowded", min_gain=0.10, max_drop=0.05)
     assert row["target_reduction"] == pytest.approx(1 - 0.2 / 0.5) and not row["passes"]
+
+
+def test_a_confirmation_holds_only_the_terms_that_passed_and_ran_again():
+    arms = {"w_base": {"seeds": seeds([0.8, 0.8], [0.5, 0.5])}, "a_1": {"seeds": seeds([0.8, 0.8], [0.2, 0.3])}}
+    screen = {
+        "arms": {},
+        "terms": {
+            "a": {"world": "w", "arm": "a_1", "target": "crowded", "passes": True},
+            "b": {"world": "w", "arm": "b_1", "target": "crowded", "passes": False},
+        },
+    }
+    merged = confirm_into(screen, {"arms": arms, "command": "x"}, min_gain=0.10, max_drop=0.05)
+    assert merged["terms"] is screen["terms"] and merged["confirmation"]["command"] == "x"
+    row = merged["confirmation"]["terms"]["a"]
+    assert (
+        list(merged["confirmation"]["terms"]) == ["a"]
+        and row["target_reduction"] == pytest.approx(0.5)
+        and row["passes"]
+    )

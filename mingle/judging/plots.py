@@ -193,9 +193,10 @@ def plot_stage_curves(results: dict, path: str | Path) -> None:
 
 def plot_term_effects(results: dict, path: str | Path | None = None) -> Figure:
     """A row per reward term of a ``reward_terms`` results file: on the left its effect on the
-    metric it targets, relative to its world's base arm (%), on the right its effect on success
-    (difference), each per way of acting with Welch's interval over seeds. Saved to ``path``
-    when given; returns the figure.
+    metric it targets, in % of its world's base arm acting the same way (left out, and marked
+    "base ~ 0", where that base is below 0.01), on the right its effect on success (difference),
+    each per way of acting with Welch's interval over seeds. Saved to ``path`` when given;
+    returns the figure.
 
     >>> fig = plot_term_effects(benchmark_results("reward_terms"))
     >>> [ax.get_title() for ax in fig.axes]
@@ -210,10 +211,19 @@ def plot_term_effects(results: dict, path: str | Path | None = None) -> Figure:
     for p, (key, title) in enumerate(panels):
         ax = fig.add_subplot(1, 2, p + 1)
         for i, row in enumerate(terms.values()):
-            scale = 100 / row["base_target"] if key == "target_comparison" and row.get("base_target") else 1.0
             for j, actions in enumerate(ACTIONS):
-                c = row[key][actions]
-                y, w = i + (j - 0.5) * 0.3, c["welch_interval"]
+                c, y = row[key][actions], i + (j - 0.5) * 0.3
+                scale = 1.0
+                if key == "target_comparison":  # relative to the base acting the same way
+                    base = results["arms"][f"{row['world']}_base"]["seeds"]
+                    level = sum(s["evaluation"][actions][row["target"]] for s in base) / len(base)
+                    if level < 0.01:
+                        ax.annotate(
+                            f"{actions}: base ~ 0", (0, y), fontsize=7, xytext=(4, -3), textcoords="offset points"
+                        )
+                        continue
+                    scale = 100 / level
+                w = c["welch_interval"]
                 err = None if w is None else [[(c["difference"] - w[0]) * scale], [(w[1] - c["difference"]) * scale]]
                 ax.errorbar(
                     [c["difference"] * scale],
@@ -232,7 +242,7 @@ def plot_term_effects(results: dict, path: str | Path | None = None) -> Figure:
         )
         ax.set_title(title)
         ax.grid(alpha=0.3)
-        ax.invert_yaxis()
+        ax.set_ylim(len(terms) - 0.35, -0.6)  # top to bottom, room for the last row's notes
     fig.axes[0].legend(fontsize=8)
     fig.tight_layout()
     if path is not None:

@@ -48,3 +48,17 @@ def term_effect(arms: dict, term: str, base: str, target: str, min_gain: float, 
         "target_comparison": compare_arms(term, a["seeds"], base, b["seeds"], target),
         "success_comparison": compare_arms(term, a["seeds"], base, b["seeds"]),
     }
+
+
+def confirm_into(screen: dict, confirmation: dict, min_gain: float, max_drop: float) -> dict:
+    """The screen's results with ``confirmation`` (a results file's fields, on fresh seeds) under
+    ``"confirmation"``, holding the effect of every term that passed the screen and was run there."""
+    rows = {}
+    for name, row in screen.get("terms", {}).items():
+        base = f"{row['world']}_base"
+        if row["passes"] and {row["arm"], base} <= set(confirmation["arms"]):
+            rows[name] = {
+                "world": row["world"],
+                **term_effect(confirmation["arms"], row["arm"], base, row["target"], min_gain, max_drop),
+            }
+    return {**screen, "confirmation": {**confirmation, "terms": rows}}
