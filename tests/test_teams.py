@@ -11,6 +11,7 @@ from omegaconf import OmegaConf
 import mingle
 from mingle.judging import METRICS, teams
 from mingle.judging.harness import _flat  # the harness's own flattening, as its check_run uses
+from mingle.training.evaluation import json_safe
 
 
 @pytest.mark.parametrize(("team", "step"), [("doors-4", "stage2"), ("curriculum-doors-6", "final")])
@@ -135,7 +136,8 @@ def test_a_candidate_is_judged_on_the_cards_episodes_against_the_cards_seeds(tmp
         eval_seed,
         world=mingle.load_checkpoint(team)["env_kwargs"],
     )
-    assert results["arms"]["candidate"]["seeds"][1]["evaluation"] == again  # the card's episodes, afresh
+    # the card's episodes, afresh (nan, an undefined metric, is not equal to itself: compared as null)
+    assert json_safe(results["arms"]["candidate"]["seeds"][1]["evaluation"]) == json_safe(again)
     assert [s["evaluation"] for s in results["arms"]["shipped"]["seeds"]] == [s["evaluation"] for s in card_seeds]
     mean = sum(s["evaluation"]["sampled"]["success_rate"] for s in results["arms"]["candidate"]["seeds"]) / 2
     assert results["comparison"]["sampled"]["difference"] == pytest.approx(mean - 0.625)
