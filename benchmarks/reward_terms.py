@@ -61,7 +61,8 @@ def finish(results: dict, plots: Path) -> None:
     if all(s["seed"] < 100 for arm in results["arms"].values() for s in arm["seeds"]):
         merged = confirm_into(benchmark_results("reward_terms"), dict(results), GAIN, DROP)
         results.clear()
-        return results.update(merged)
+        results.update(merged)
+        return
     results["selection_rule"], results["weight_choice"], results["terms"] = RULE, choose(), {}
     for t, (w, target, _) in TERMS.items():
         arm = results["weight_choice"].get(t, {}).get("arm")
