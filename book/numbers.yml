@@ -126,3 +126,5 @@
   source: "the final mean episode reward the TorchRL multi-agent PPO tutorial prints (its published output)"
 - number: "10%"
   source: "the reward-term screen's bar, GAIN in benchmarks/reward_terms.py (a rule fixed before any result)"
+- number: "1.25"
+  source: "the learning-per-frame pilot's cost bar, WALL_RATIO in benchmarks/learning_per_frame.py (a rule fixed before any result)"

@@ -474,6 +474,45 @@ def render_critic_speed(data: dict) -> str:
     return "\n".join(lines) + f"\n\n{summary.rstrip('.')}."
 
 
+def render_bit_for_bit(data: dict) -> str:
+    """Runs of one seed made by two commits on one machine: weights and history equal or not."""
+    rows = [
+        [f"`{run}`", str(r["tensors"]), "yes" if r["weights_equal"] else "**no**"]
+        + ["yes" if r["history_equal"] else "**no**", ", ".join(f"`{k}`" for k in r["added"]) or "none"]
+        for run, r in data["runs"].items()
+    ]
+    head = ["run", "tensors", "weights equal", "history equal", "metrics added since"]
+    lines = table(head, ["---", "---:", "---", "---", "---"], rows)
+    if "golden" in data:
+        fields = list(next(iter(data["golden"].values())))
+        golden = [[f"`{t}`"] + ["yes" if f[k] else "**no**" for k in fields] for t, f in data["golden"].items()]
+        lines += ["", "Golden records of the shipped teams, equal bit for bit:", ""]
+        lines += table(["team", *(f"`{k}`" for k in fields)], ["---"] * (len(fields) + 1), golden)
+    commits = f"commit `{data['before_commit']}` against `{data['after_commit']}`"
+    lines.append(f"\n{commits}, both on {data['machine'].split(',')[0]} (`{data['command']}`).")
+    return "\n".join(lines)
+
+
+def render_update_cost(data: dict) -> str:
+    """Each learning-per-frame arm's update frames/s per round and its projected 3M-frame wall time."""
+    rows = [
+        [f"`{arm}`", ", ".join(f"{v:,.0f}" for v in fps), f"{data['projected_3M_s'][arm] / 60:.1f}"]
+        + [num(data["over_default"][arm], ".2f")]
+        for arm, fps in data["update_fps"].items()
+    ]
+    lines = table(
+        ["arm", "update frames/s, per round", "3M frames (min)", "× default"], ["---", "---", "---:", "---:"], rows
+    )
+    collect = ", ".join(f"{v:,.0f}" for v in data["collect_fps"])
+    load = data["load_average"]
+    lines.append(
+        f"\nCollection: {collect} frames/s per round. {data['rounds']} rounds, {data['threads']} threads, "
+        f"{data['machine'].split(',')[0]}, load average {load['start']:.1f} at the start and {load['end']:.1f} "
+        f"at the end (`{data['command']}`, commit `{data['commit']}`)."
+    )
+    return "\n".join(lines)
+
+
 def render_throughput(data: dict) -> str:
     """Agent-steps/s of every world under random actions, and its ratio to VMAS's navigation."""
     rows = [[w["world"], f"{w['agent_steps_per_s']:,.0f}", num(w["ratio"], ".2f")] for w in data["worlds"]]
@@ -753,6 +792,9 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "time_to_competence": (lambda: benchmark_results("time_to_competence"), render_time_to_competence),
     "tuning_doors": (lambda: optional_results("tuning_doors"), render_tuning_doors),
     "critic_speed": (lambda: benchmark_results("critic_speed"), render_critic_speed),
+    "bit_for_bit": (lambda: benchmark_results("bit_for_bit"), render_bit_for_bit),
+    "update_cost": (lambda: benchmark_results("update_cost"), render_update_cost),
+    "learning_per_frame": (lambda: benchmark_results("learning_per_frame"), render_tuning_doors),
     "throughput": (lambda: benchmark_results("throughput"), render_throughput),
     "reproduce_mappo_vs_ippo": (lambda: benchmark_results("reproduce_mappo_vs_ippo"), render_reproduce),
     "reproduce_shaping_corridor": (lambda: benchmark_results("reproduce_shaping_corridor"), render_reproduce),

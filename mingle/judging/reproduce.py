@@ -1,16 +1,21 @@
 """Reproducing a published comparison's seed (``benchmarks/reproduce.py``): train one arm's seed
 again with what the results file records, and say how the rerun and a fresh seed compare with
-the published seeds."""
+the published seeds; and whether two runs of one seed, made by two commits on one machine, are
+the same run (``benchmarks/bit_for_bit.py``)."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
+
+import torch
 
 from ..training.evaluation import evaluate_checkpoint
 from .harness import train_seed
 from .results import machine
 
 TOLERANCE = 0.01  # the largest difference in a success rate a same-machine rerun may show
+TIMES = ("seconds", "collect_fps", "train_fps")  # wall-clock figures: differ between any two runs
 
 
 def expectation(published: dict, threads: int) -> dict:
@@ -75,3 +80,35 @@ def fresh_record(arm: dict, seed: int, fresh: dict) -> dict:
             f"published seeds {min(values):.3f}-{max(values):.3f}"
         )
     return out
+
+
+def same_history(a: list[dict], b: list[dict]) -> bool:
+    """Every number both histories log, of every iteration, equal (nan equal to nan), wall-clock
+    figures aside (a metric the later commit added is in one only: ``added``)."""
+    if len(a) != len(b):
+        return False
+
+    def same(u, v) -> bool:
+        return u == v or (isinstance(u, float) and isinstance(v, float) and math.isnan(u) and math.isnan(v))
+
+    return all(same(x[k], y[k]) for x, y in zip(a, b, strict=True) for k in x.keys() & y.keys() if k not in TIMES)
+
+
+def same_run(before: Path, after: Path) -> dict:
+    """The two final checkpoints of one run: weights and history equal, how many tensors, what was added."""
+    a, b = (torch.load(p / "checkpoints" / "final.pt", weights_only=False) for p in (before, after))
+    tensors = [(a[n][k], b[n].get(k)) for n in ("actor", "critic") for k in a[n]]
+    equal = a["actor"].keys() == b["actor"].keys() and a["critic"].keys() == b["critic"].keys()
+    equal = equal and all(v is not None and torch.equal(u, v) for u, v in tensors)
+    same = same_history(a["history"], b["history"])
+    added = sorted(b["history"][0].keys() - a["history"][0].keys())
+    return {"tensors": len(tensors), "weights_equal": bool(equal), "history_equal": same, "added": added}
+
+
+def same_records(before: dict, after: dict) -> dict[str, dict[str, bool]]:
+    """Golden records (``tests/golden.py``: team -> field -> tensor) made by two commits: per team
+    and field, whether they are equal bit for bit (``False`` where one side lacks the field)."""
+    return {
+        team: {k: k in after.get(team, {}) and torch.equal(v, after[team][k]) for k, v in fields.items()}
+        for team, fields in before.items()
+    }

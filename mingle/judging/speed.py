@@ -58,14 +58,21 @@ def training_fps(device: str, num_envs: int, steps: int, minibatch: int) -> dict
 
 def critic_batch(cfg: DictConfig) -> tuple:
     """One batch collected by a fresh actor of ``cfg``: ``(env, obs_norm, state_norm, batch)``."""
+    return timed_batch(cfg)[:4]
+
+
+def timed_batch(cfg: DictConfig) -> tuple:
+    """:func:`critic_batch` and the seconds its collection took (after the env and actor are built)."""
     env = make_training_env(cfg)
     obs_norm, state_norm = input_statistics(env, seed=cfg.seed)
     parts = check_config(cfg)
     actor, *_ = build_learner(env, parts.train, parts.algo, cfg.device, obs_norm, state_norm)
     collector = Collector(env, actor, frames_per_batch=cfg.train.frames_per_batch, total_frames=-1)
+    start = time.perf_counter()
     batch = next(iter(collector))
+    seconds = time.perf_counter() - start
     collector.shutdown()
-    return env, obs_norm, state_norm, batch
+    return env, obs_norm, state_norm, batch, seconds
 
 
 class _NoCollector:  # the update asks the collector to refresh its weights; nothing to refresh here

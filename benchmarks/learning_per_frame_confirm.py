@@ -1,0 +1,50 @@
+"""The learning-per-frame pilot's pick confirmed on fresh seeds 0-4: ``doors``, 4 robots, 3M
+frames, 500 unseen episodes each, against the default, with issue 30's goal (the 5-seed mean
+>= 0.9 sampled, >= 0.8 by the mode, >= 0.95 collision-free).
+
+``CHOSEN`` is what ``benchmarks/learning_per_frame.py``'s rule picked from the pilot's first three
+arms (``default``, ``mb_1500``, ``batch_30k``, seed 100) once their cost was measured side by side
+(``benchmarks/update_cost.py``). Both arms spell out their settings, as in the pilot. The
+``default`` arm is the configuration and the seeds of ``time_to_competence``'s ``tuned`` arm: its
+runs may be linked in (``runs/<name>/default/seed<s>`` -> ``benchmarks/checkpoints/
+time_to_competence/tuned/seed<s>``) rather than trained again; the harness checks that their
+configuration matches. Writes ``mingle/results/learning_per_frame_confirmation.json``::
+
+    python benchmarks/learning_per_frame_confirm.py --seeds 5 --threads 1
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from mingle.judging import cli
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from learning_per_frame import ARMS  # noqa: E402
+from time_to_competence import goal_block  # noqa: E402
+
+CHOSEN = "mb_1500"
+
+
+def finish(results: dict, plots: Path) -> None:
+    """The goal block: each arm's 5-seed means against issue 30's targets."""
+    results["goal"] = goal_block(results)
+    for key, row in results["goal"].items():
+        arms = ", ".join(
+            f"{a} {v['mean']:.3f}" + (" met" if v["met"] else " missed") for a, v in row.items() if a != "target"
+        )
+        print(f"goal {key} >= {row['target']}: {arms}")
+
+
+if __name__ == "__main__":
+    cli(
+        "learning_per_frame_confirmation",
+        {"default": ARMS["default"], CHOSEN: ARMS[CHOSEN]},
+        compare=(CHOSEN, "default"),
+        seeds=5,
+        frames=3_000_000,
+        description=__doc__.splitlines()[0],
+        script="learning_per_frame_confirm.py",
+        finish=finish,
+    )
