@@ -415,3 +415,18 @@ def test_the_commit_is_dirty_for_changed_code_but_not_for_a_run_folder_in_traini
     assert provenance.git_commit() == clean
     (tmp_path / "kit.py").write_text("x = 2\n")
     assert provenance.git_commit() == clean + "-dirty"
+
+
+def test_a_training_curve_leaves_out_batches_that_ended_no_episode():
+    # a 150-step batch of a 300-step episode: every other batch ends none, and its rates are of
+    # half-run episodes (success 0), which would draw a saw-tooth
+    rows = [
+        {"frames": 30_000.0 * (i + 1), "mean_episode_reward": float("nan") if i % 2 == 0 else 20.0}
+        | {"success_rate": 0.0 if i % 2 == 0 else 0.5 + i / 100, "arrival_rate": 0.0, "collision_free_rate": 1.0}
+        for i in range(6)
+    ]
+    curve = harness.training_curve(rows)
+    assert curve["frames"] == [60_000.0, 120_000.0, 180_000.0]
+    assert curve["success_rate"] == [0.51, 0.53, 0.55]
+    aligned = [dict(r, mean_episode_reward=1.0) for r in rows]  # whole episodes: every batch kept
+    assert len(harness.training_curve(aligned)["frames"]) == 6

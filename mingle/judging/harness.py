@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import shutil
 import tempfile
 from collections.abc import Callable, Sequence
@@ -261,10 +262,14 @@ CURVE = ("frames", "success_rate", "arrival_rate", "collision_free_rate")
 
 
 def training_curve(history: list[dict]) -> dict[str, list[float]]:
-    """A run's learning curve from its ``progress.csv`` rows: per training batch, the frames so far
-    and the batch's success, arrival and collision-free rates. These are the training seeds' own
-    episodes with sampled actions, so they show how learning went, not how good the policy is."""
-    return {key: [float(row[key]) for row in history] for key in CURVE}
+    """A run's learning curve from its ``progress.csv`` rows: per training batch in which an
+    episode ended, the frames so far and the batch's success, arrival and collision-free rates.
+    These are the training seeds' own episodes with sampled actions, so they show how learning
+    went, not how good the policy is. A batch shorter than an episode ends none in some
+    iterations; their rates would describe half-run episodes (none has arrived yet), so they are
+    left out, which leaves a batch of whole episodes (the default) untouched."""
+    ended = [row for row in history if math.isfinite(float(row.get("mean_episode_reward", 0.0)))]
+    return {key: [float(row[key]) for row in ended] for key in CURVE}
 
 
 def print_summary(results: dict) -> None:
