@@ -430,3 +430,24 @@ def test_a_training_curve_leaves_out_batches_that_ended_no_episode():
     assert curve["success_rate"] == [0.51, 0.53, 0.55]
     aligned = [dict(r, mean_episode_reward=1.0) for r in rows]  # whole episodes: every batch kept
     assert len(harness.training_curve(aligned)["frames"]) == 6
+
+
+def test_each_seed_carries_the_medians_of_its_late_update_diagnostics(first):
+    root, results, _ = first
+    for arm, data in results["arms"].items():
+        for record in data["seeds"]:
+            with open(root / "runs" / "tiny" / arm / f"seed{record['seed']}" / "progress.csv") as f:
+                rows = list(csv.DictReader(f))
+            late = rows[len(rows) // 2 :]
+            assert set(record["diagnostics"]) == set(harness.DIAGNOSTICS)
+            for key, value in record["diagnostics"].items():
+                assert value == pytest.approx(statistics.median(float(r[key]) for r in late))
+
+
+def test_update_diagnostics_are_medians_of_the_second_half():
+    history = [
+        {"kl_approx": k, "clip_fraction": 0.1, "explained_variance": 0.5, "entropy": 1.0} for k in (9, 9, 1, 3, 2)
+    ]
+    out = harness.update_diagnostics(history)  # the last three iterations: 1, 3, 2
+    assert out["kl_approx"] == 2 and out["clip_fraction"] == 0.1
+    assert harness.update_diagnostics([{"kl_approx": float("nan")}, {"kl_approx": float("nan")}]) == {}

@@ -26,6 +26,7 @@ import argparse
 import json
 import math
 import shutil
+import statistics
 import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -155,6 +156,7 @@ def judge_seed(folder: Path, seed: int, episodes: int, eval_seed: int, world: di
     if (folder / "progress.csv").is_file():  # the run's log, read once for its curve and stages
         run = read_run(folder)
         record["curve"] = training_curve(run.history)
+        record["diagnostics"] = update_diagnostics(run.history)
         if run.transitions:  # a curriculum: when each stage began, in frames
             record["stages"] = [{"name": t["name"], "frames": t["frames"]} for t in run.transitions]
     return record
@@ -270,6 +272,22 @@ def training_curve(history: list[dict]) -> dict[str, list[float]]:
     left out, which leaves a batch of whole episodes (the default) untouched."""
     ended = [row for row in history if math.isfinite(float(row.get("mean_episode_reward", 0.0)))]
     return {key: [float(row[key]) for row in ended] for key in CURVE}
+
+
+DIAGNOSTICS = ("kl_approx", "clip_fraction", "explained_variance", "entropy")
+
+
+def update_diagnostics(history: list[dict]) -> dict[str, float]:
+    """The PPO diagnostics the trainer logs (chapter 8's *Reading a run*), each the median over
+    the second half of the run's iterations, when learning has settled: how far each update moved
+    the policy, how much of the batch the clip held, how well the critic fits, and the entropy."""
+    late = history[len(history) // 2 :]
+    out = {}
+    for key in DIAGNOSTICS:
+        values = [float(r[key]) for r in late if key in r and math.isfinite(float(r[key]))]
+        if values:
+            out[key] = statistics.median(values)
+    return out
 
 
 def print_summary(results: dict) -> None:
