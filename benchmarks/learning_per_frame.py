@@ -1,19 +1,19 @@
 """Learning per frame on ``doors`` with 4 robots: what sets the gradient steps per frame and the
 freshness of the data, at 3M frames, judged on 500 unseen episodes (issue 30's pilot).
 
-The default does 60,000 frames per iteration (200 environments x 300 steps), 5 epochs of 10
-minibatches of 6,000: 2,500 gradient steps in 3M frames. Smaller minibatches buy gradient steps;
-smaller batches make the data fresher (GAE bootstraps with the critic where a batch ends
-mid-episode). Every arm spells out all four settings, so it stays what was run when defaults change:
+Smaller minibatches buy gradient steps; smaller batches make the data fresher (GAE bootstraps
+with the critic where a batch ends mid-episode). Every arm spells out all four settings, so it
+stays what was run when the defaults change (batch / epochs / minibatch, gradient steps in 3M):
 
-- ``default``: 60k / 5 epochs / 6,000 (2,500 steps), today's default;
+- ``default``: 60k (200 envs x 300 steps) / 5 / 6,000 (2,500 steps), today's default;
 - ``mb_1500``: 60k / 5 / 1,500 (10,000 steps), four times the steps on the same data;
 - ``batch_30k``: 30k / 5 / 1,500 (10,000 steps), as many steps, on data twice as fresh;
 - ``batch_12k``: 12k / 4 / 1,200 (10,000 steps), the freshest, with fewer passes;
 - ``batch_30k_lambda_0.9``: ``batch_30k`` with GAE's lambda 0.9 (a shorter-sighted advantage);
-- ``mb_1500_neighbour_motion``: ``mb_1500`` in the world whose robots also see their nearest
-  neighbour's heading, speed and on-goal flag (``neighbour_motion``), aimed at the mode's
-  dominant failure, a robot held up beside a teammate parked on its goal (``mode_failures_*.json``).
+- ``mb_1500_neighbour_motion``: ``mb_1500`` with the nearest neighbour's heading, speed and
+  on-goal flag observed, for the mode's main failure, a robot held up by a parked teammate;
+- ``mb_1500_team_reward``: ``mb_1500`` with every robot paid the team's mean reward, so that a
+  parked robot gains from making room (added after the previous arm's pilot).
 
 The pilot runs seed 100 (seeds >= 100 are never used by a confirmation); ``RULE`` picks the arm
 to confirm. Writes ``mingle/results/learning_per_frame.json``::
@@ -43,6 +43,7 @@ ARMS = {
     "batch_12k": setting(12_000, 4, 1_200),
     "batch_30k_lambda_0.9": setting(30_000, 5, 1_500, 0.9),
     "mb_1500_neighbour_motion": [*setting(60_000, 5, 1_500), "+env.neighbour_motion=true"],
+    "mb_1500_team_reward": [*setting(60_000, 5, 1_500), "env.team_reward=true"],
 }
 RULE = (
     "confirm the arm with the highest mean of sampled and mode success on the pilot seed among the arms "
@@ -54,7 +55,7 @@ RULE = (
     "same-process measure, added after the first pilot evaluation, replaces them where it exists."
 )
 WALL_RATIO = 1.25  # at most this cost over the default's
-TWIN = {"mb_1500_neighbour_motion": "mb_1500"}  # the same update; its world adds inputs
+TWIN = {"mb_1500_neighbour_motion": "mb_1500", "mb_1500_team_reward": "mb_1500"}  # the same update
 
 
 def finish(results: dict, plots) -> None:

@@ -9,6 +9,7 @@ from matplotlib.figure import Figure
 
 from ..training.evaluation import ACTIONS
 from .comparison import METRICS
+from .failures import KINDS
 from .results import benchmark_results  # noqa: F401  (the examples plot shipped results)
 from .sweeps import Curve, read_run
 
@@ -246,5 +247,38 @@ def plot_term_effects(results: dict, path: str | Path | None = None) -> Figure:
     fig.axes[0].legend(fontsize=8)
     fig.tight_layout()
     if path is not None:
+        fig.savefig(path)
+    return fig
+
+
+def plot_failure_kinds(tallies: dict[str, dict], path: str | Path | None = None) -> Figure:
+    """Stacked bars of why episodes failed (``benchmarks/mode_failures.py``), one bar per team and
+    way of acting: ``tallies`` maps a label to a ``mode_failures`` results file. The bar's height
+    is the share of its episodes that failed, split by kind. Saved to ``path`` when given.
+
+    >>> fig = plot_failure_kinds({"doors-4": benchmark_results("mode_failures_doors-4")})
+    >>> fig.axes[0].get_ylabel()
+    'share of the episodes that failed'
+    """
+    fig = Figure(figsize=(1.2 + 1.3 * len(tallies) * len(ACTIONS), 3.6), dpi=110)
+    ax = fig.add_subplot(1, 1, 1)
+    labels, x = [], 0
+    for label, result in tallies.items():
+        for actions in ("mode", "sampled"):
+            tally, bottom = result[actions], 0.0
+            for k, kind in enumerate(KINDS):
+                share = tally["kinds"][kind] / tally["episodes"]
+                ax.bar(x, share, bottom=bottom, color=COLOURS[k], label=kind.replace("_", " ") if x == 0 else None)
+                bottom += share
+            labels.append(f"{label}\n{actions}")
+            x += 1
+    ax.set_xticks(range(len(labels)), labels, fontsize=8)
+    ax.set_ylabel("share of the episodes that failed")
+    ax.set_title(f"why episodes failed ({next(iter(tallies.values()))['mode']['episodes']} unseen each)", fontsize=9)
+    ax.legend(fontsize=7, loc="upper right")
+    ax.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
+    if path is not None:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(path)
     return fig
