@@ -12,11 +12,11 @@ stays what was run when the defaults change (batch / epochs / minibatch, gradien
 - ``batch_30k_lambda_0.9``: ``batch_30k`` with GAE's lambda 0.9 (a shorter-sighted advantage);
 - ``mb_1500_neighbour_motion``: ``mb_1500`` with the nearest neighbour's heading, speed and
   on-goal flag observed, for the mode's main failure, a robot held up by a parked teammate;
-- ``mb_1500_team_reward``: ``mb_1500`` with every robot paid the team's mean reward, so that a
-  parked robot gains from making room (added after the previous arm's pilot).
+- ``mb_1500_team_reward``: ``mb_1500`` with every robot paid the team's mean reward (a parked
+  robot gains from making room), added after the previous arm's pilot.
 
-The pilot runs seed 100 (seeds >= 100 are never used by a confirmation); ``RULE`` picks the arm
-to confirm. Writes ``mingle/results/learning_per_frame.json``::
+Pilot seed 100 (>= 100: never a confirmation's); ``RULE`` picks the arm to confirm. Writes
+``mingle/results/learning_per_frame.json``::
 
     python benchmarks/learning_per_frame.py --seeds 1 --first-seed 100 --threads 1
 """
