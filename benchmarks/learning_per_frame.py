@@ -15,8 +15,7 @@ stays what was run when the defaults change (batch / epochs / minibatch, gradien
 - ``mb_1500_team_reward``: ``mb_1500`` with every robot paid the team's mean reward (a parked
   robot gains from making room), added after the previous arm's pilot.
 
-Pilot seed 100 (>= 100: never a confirmation's); ``RULE`` picks the arm to confirm. Writes
-``mingle/results/learning_per_frame.json``::
+Pilot seed 100 (>= 100: never a confirmation's); ``RULE`` picks; writes ``results/learning_per_frame.json``::
 
     python benchmarks/learning_per_frame.py --seeds 1 --first-seed 100 --threads 1
 """
