@@ -48,9 +48,10 @@ def test_the_training_env_truncates_in_both_worlds():
     assert td["next", "terminated"][:, -1].all()  # the tutorial's own flags
 
 
-def _three_steps(terminated_last: bool) -> TensorDict:
-    """One env, 2 robots, 3 steps ending done; truncated or terminated at the last step."""
-    done = torch.tensor([False, False, True]).view(1, 3, 1)
+def _three_steps(terminated_last: bool, cut: bool = False) -> TensorDict:
+    """One env, 2 robots, 3 steps ending done; truncated or terminated at the last step, or (``cut``)
+    not done at all: a batch that ends mid-episode, as a batch shorter than the horizon does."""
+    done = torch.tensor([False, False, not cut]).view(1, 3, 1)
     terminated = done & terminated_last
     reward = torch.tensor([[1.0, 0.5], [0.0, 1.0], [2.0, -1.0]]).view(1, 3, 2, 1)
     return TensorDict(
@@ -70,8 +71,8 @@ def _three_steps(terminated_last: bool) -> TensorDict:
     )
 
 
-@pytest.mark.parametrize("terminated_last", [False, True])
-def test_gae_bootstraps_at_a_truncation_only(terminated_last):
+@pytest.mark.parametrize(("terminated_last", "cut"), [(False, False), (True, False), (False, True)])
+def test_gae_bootstraps_at_a_truncation_only(terminated_last, cut):
     gamma, lmbda = 0.9, 0.8
 
     def value(x):  # V(s) = 10 + s for robot 0, 20 + 2 s for robot 1
@@ -91,7 +92,7 @@ def test_gae_bootstraps_at_a_truncation_only(terminated_last):
         advantage="advantage",
         value_target="value_target",
     )
-    td = expand_team_flags(_three_steps(terminated_last), torch.Size([1, 3, 2, 1]))
+    td = expand_team_flags(_three_steps(terminated_last, cut), torch.Size([1, 3, 2, 1]))
     out = gae(td)
     r = td["next", "agents", "reward"][0, :, :, 0]  # [3, 2]
     v = value(torch.tensor([0.0, 1.0, 2.0]).view(3, 1, 1).expand(3, 2, 1))[..., 0]  # [3, 2]
@@ -256,3 +257,17 @@ def test_team_reward_gives_every_robot_the_mean_of_the_robots_own_rewards():
         assert torch.allclose(team_r, own_r.mean(-1, keepdim=True).expand_as(own_r), atol=1e-6)
         assert torch.allclose(sum(team.reward_terms.values()), own_r, atol=1e-6)  # the terms stay per robot
     assert own_r.std(-1).max() > 0  # the robots' own rewards differed, so the mean changed something
+
+
+def test_a_batch_shorter_than_the_horizon_ends_mid_episode_and_the_next_one_goes_on():
+    # 30 steps a batch of a 300-step world: no done at the cut, and the next batch continues
+    # the same episodes (so GAE bootstraps there, the case above)
+    from torchrl.collectors import Collector
+
+    cfg = mingle.config(["env.num_envs=2", "train.frames_per_batch=60", "train.minibatch_size=60"])
+    env = mingle.training.make_training_env(cfg)
+    collector = Collector(env, None, frames_per_batch=60, total_frames=120)
+    first, second = list(collector)
+    collector.shutdown()
+    assert first.shape == (2, 30) and not first["next", "done"].any()
+    assert torch.equal(second["agents", "observation"][:, 0], first["next", "agents", "observation"][:, -1])
