@@ -128,3 +128,5 @@
   source: "the reward-term screen's bar, GAIN in benchmarks/reward_terms.py (a rule fixed before any result)"
 - number: "1.25"
   source: "the learning-per-frame pilot's cost bar, WALL_RATIO in benchmarks/learning_per_frame.py (a rule fixed before any result)"
+- number: "15 minutes"
+  source: "the wall-time cap a 3M-frame doors run was allowed on the 2 cores (the learning-per-frame pilot's budget, a rule)"

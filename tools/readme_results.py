@@ -419,6 +419,25 @@ def render_time_to_competence(data: dict) -> str:
     return text
 
 
+def render_goal_status(data: dict) -> str:
+    """The open competence goal in one paragraph: each target and the best measured recipe's
+    mean over its seeds (the arm other than ``default``), met or missed."""
+    arm = next(a for a in data["arms"] if a != "default")
+    parts, met = [], True
+    for key, row in data["goal"].items():
+        metric, actions = key.split("/")
+        met &= row[arm]["met"]
+        value = f"{num(row[arm]['mean'])} (default {num(row['default']['mean'])})"
+        parts.append(f"{METRICS.get(metric, metric)} {ACTIONS[actions]} ≥ {num(row['target'], '.2f')}: {value}")
+    seeds = len(data["arms"][arm]["seeds"])
+    head = "**Met**" if met else "**Not met yet**"
+    return (
+        f"{head}: a `doors` team of four trained from scratch within {frames(data['frames_per_run'])} frames, on "
+        f"the mean of {seeds} seeds and {data['episodes']} unseen episodes each, by the best recipe measured "
+        f"(`{arm}`): " + "; ".join(parts) + f" (`{data['command']}`, commit `{data['commit'][:7]}`)."
+    )
+
+
 def _command(script: Path) -> str:
     """The command line a benchmark's docstring gives to reproduce its results file."""
     doc = ast.get_docstring(ast.parse(script.read_text())) or ""
@@ -795,6 +814,11 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "bit_for_bit": (lambda: benchmark_results("bit_for_bit"), render_bit_for_bit),
     "update_cost": (lambda: benchmark_results("update_cost"), render_update_cost),
     "learning_per_frame": (lambda: benchmark_results("learning_per_frame"), render_tuning_doors),
+    "learning_per_frame_confirmation": (
+        lambda: benchmark_results("learning_per_frame_confirmation"),
+        render_time_to_competence,
+    ),
+    "goal_status": (lambda: benchmark_results("learning_per_frame_confirmation"), render_goal_status),
     "throughput": (lambda: benchmark_results("throughput"), render_throughput),
     "reproduce_mappo_vs_ippo": (lambda: benchmark_results("reproduce_mappo_vs_ippo"), render_reproduce),
     "reproduce_shaping_corridor": (lambda: benchmark_results("reproduce_shaping_corridor"), render_reproduce),
