@@ -260,7 +260,7 @@ def plot_failure_kinds(tallies: dict[str, dict], path: str | Path | None = None)
     >>> fig.axes[0].get_ylabel()
     'share of the episodes that failed'
     """
-    fig = Figure(figsize=(1.2 + 1.3 * len(tallies) * len(ACTIONS), 3.6), dpi=110)
+    fig = Figure(figsize=(2.8 + 0.75 * len(tallies) * len(ACTIONS), 3.6), dpi=110)  # the book shows ~690 px
     ax = fig.add_subplot(1, 1, 1)
     labels, x = [], 0
     for label, result in tallies.items():
@@ -275,7 +275,8 @@ def plot_failure_kinds(tallies: dict[str, dict], path: str | Path | None = None)
     ax.set_xticks(range(len(labels)), labels, fontsize=8)
     ax.set_ylabel("share of the episodes that failed")
     ax.set_title(f"why episodes failed ({next(iter(tallies.values()))['mode']['episodes']} unseen each)", fontsize=9)
-    ax.legend(fontsize=7, loc="upper right")
+    ax.set_ylim(0, 1)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))  # beside the bars, not over them
     ax.grid(alpha=0.3, axis="y")
     fig.tight_layout()
     if path is not None:
