@@ -351,12 +351,17 @@ def test_a_dropped_option_leaves_with_its_value(argv):
     assert line == "python benchmarks/teams.py candidate x --seeds 0"
 
 
+def _log(root, arm: str, seed: int) -> list[dict]:
+    """The rows of one tiny run's ``progress.csv``."""
+    with open(root / "runs" / "tiny" / arm / f"seed{seed}" / "progress.csv") as f:
+        return list(csv.DictReader(f))
+
+
 def test_each_seed_carries_its_training_curve(first):
     root, results, _ = first
     for arm, data in results["arms"].items():
         for record in data["seeds"]:
-            with open(root / "runs" / "tiny" / arm / f"seed{record['seed']}" / "progress.csv") as f:
-                rows = list(csv.DictReader(f))
+            rows = _log(root, arm, record["seed"])
             curve = record["curve"]
             assert list(curve) == ["frames", "success_rate", "arrival_rate", "collision_free_rate"]
             assert curve["frames"] == [float(r["frames"]) for r in rows]
@@ -436,8 +441,7 @@ def test_each_seed_carries_the_medians_of_its_late_update_diagnostics(first):
     root, results, _ = first
     for arm, data in results["arms"].items():
         for record in data["seeds"]:
-            with open(root / "runs" / "tiny" / arm / f"seed{record['seed']}" / "progress.csv") as f:
-                rows = list(csv.DictReader(f))
+            rows = _log(root, arm, record["seed"])
             late = rows[len(rows) // 2 :]
             assert set(record["diagnostics"]) == set(harness.DIAGNOSTICS)
             for key, value in record["diagnostics"].items():
