@@ -1,19 +1,13 @@
 """Learning per frame on ``doors`` with 4 robots: what sets the gradient steps per frame and the
 freshness of the data, at 3M frames, judged on 500 unseen episodes (issue 30's pilot).
 
-Smaller minibatches buy gradient steps; smaller batches make the data fresher (GAE bootstraps
-with the critic where a batch ends mid-episode). Every arm spells out all four settings, so it
-stays what was run when the defaults change (batch / epochs / minibatch, gradient steps in 3M):
-
-- ``default``: 60k (200 envs x 300 steps) / 5 / 6,000 (2,500 steps), today's default;
-- ``mb_1500``: 60k / 5 / 1,500 (10,000 steps), four times the steps on the same data;
-- ``batch_30k``: 30k / 5 / 1,500 (10,000 steps), as many steps, on data twice as fresh;
-- ``batch_12k``: 12k / 4 / 1,200 (10,000 steps), the freshest, with fewer passes;
-- ``batch_30k_lambda_0.9``: ``batch_30k`` with GAE's lambda 0.9 (a shorter-sighted advantage);
-- ``mb_1500_neighbour_motion``: ``mb_1500`` with the nearest neighbour's heading, speed and
-  on-goal flag observed, for the mode's main failure, a robot held up by a parked teammate;
-- ``mb_1500_team_reward``: ``mb_1500`` with every robot paid the team's mean reward (a parked
-  robot gains from making room), added after the previous arm's pilot.
+Arms give batch / epochs / minibatch / lambda. ``default``: 60k / 5 / 6,000 (2,500 steps in 3M);
+``mb_1500``: four times the steps on the same data; ``batch_30k`` and ``batch_12k``: as many
+steps on fresher data (GAE bootstraps with the critic where a batch ends mid-episode), the
+first also with lambda 0.9. On ``mb_1500``, for the mode's main failure (a robot held up by a
+parked teammate): the neighbour's heading, speed and on-goal flag observed; the team's mean
+reward; entropy bonus to 0, step size to 2e-4, or both, by 3M (round 2); the filter's cut priced
+(``filter_cut`` 0.25 or 1: a full cut costs a contact): held robots reverse into parked ones (3).
 
 Pilot seed 100 (>= 100: never a confirmation's); ``RULE`` picks; writes ``results/learning_per_frame.json``::
 
@@ -43,6 +37,11 @@ ARMS = {
     "batch_30k_lambda_0.9": setting(30_000, 5, 1_500, 0.9),
     "mb_1500_neighbour_motion": [*setting(60_000, 5, 1_500), "+env.neighbour_motion=true"],
     "mb_1500_team_reward": [*setting(60_000, 5, 1_500), "env.team_reward=true"],
+    "mb_1500_entropy_to_0": [*setting(60_000, 5, 1_500), "train.entropy_final=0.0"],
+    "mb_1500_lr_to_2e-4": [*setting(60_000, 5, 1_500), "train.lr_final=2e-4"],
+    "mb_1500_anneal": [*setting(60_000, 5, 1_500), "train.entropy_final=0.0", "train.lr_final=2e-4"],
+    "mb_1500_filter_cut_0.25": [*setting(60_000, 5, 1_500), "+env.reward.filter_cut=0.25"],
+    "mb_1500_filter_cut_1": [*setting(60_000, 5, 1_500), "+env.reward.filter_cut=1.0"],
 }
 RULE = (
     "confirm the arm with the highest mean of sampled and mode success on the pilot seed among the arms "
@@ -54,7 +53,8 @@ RULE = (
     "same-process measure, added after the first pilot evaluation, replaces them where it exists."
 )
 WALL_RATIO = 1.25  # at most this cost over the default's
-TWIN = {"mb_1500_neighbour_motion": "mb_1500", "mb_1500_team_reward": "mb_1500"}  # the same update
+# the same update as mb_1500 (a schedule changes numbers, not work)
+TWIN = {a: "mb_1500" for a in ARMS if a.startswith("mb_1500_")}
 
 
 def finish(results: dict, plots) -> None:

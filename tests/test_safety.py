@@ -42,3 +42,20 @@ def test_filtered_robot_stops_short_of_the_wall(on):
         assert sc.view.clearance[0, 0].item() > 0.09
         drive(env, 0.0, 2.0, 5)  # turning is never limited
         assert sc.view.turn_rate[0, 0].item() == pytest.approx(2.0, abs=1e-4)
+
+
+@pytest.mark.parametrize("on", [True, False])
+def test_filter_cut_is_what_the_filter_refused(on):
+    # a burger (0.22 m/s top speed) drives at a wall: nothing is cut in the open; pressed
+    # against the wall the whole command is cut, and filter_cut pays -w * cut / 0.22 for it
+    env, sc = make_world(layout="open", n_agents=1, safety_filter=on, safety_margin=0.1, reward={"filter_cut": 0.5})
+    sc.place(pos=[[0.0, 0.0]], heading=[0.0], goal=[[-1.0, 0.0]])  # 1.5 m from the wall at x = 1.5
+    drive(env, 0.2, 0.0, 1)
+    assert sc.view.filter_cut[0, 0].item() == 0.0
+    drive(env, 0.2, 0.0, 120)  # long enough to reach the wall
+    _, rewards, _, infos = drive(env, 0.11, 0.0, 1)
+    cut = 0.11 if on else 0.0
+    assert sc.view.filter_cut[0, 0].item() == pytest.approx(cut, abs=1e-3)
+    assert infos[0]["reward_filter_cut"][0].item() == pytest.approx(-0.5 * cut / 0.22, abs=5e-3)
+    drive(env, -0.1, 0.0, 1)  # backing away is free
+    assert sc.view.filter_cut[0, 0].item() == pytest.approx(0.0, abs=1e-6)

@@ -187,6 +187,12 @@ def spacing(v: StepView) -> Tensor:
     return -(1.0 - v.neighbour_gap / v.spacing).clamp(0.0, 1.0)
 
 
+@term(0.0, "``-w * c / v_max``, c = forward speed (m/s) the\nsafety filter cut from the command", penalty=True)
+def filter_cut(v: StepView) -> Tensor:
+    # a robot that keeps pushing into the filter is told so: the cut is what it asked for in vain
+    return -(v.filter_cut / v.max_speed).clamp(0.0, 1.0)
+
+
 #: Terms scaled by the training's penalty warm-up (``train.penalty_warmup``): those declared ``penalty=True``.
 PENALTIES = tuple(name for name, fn in TERMS.items() if fn.penalty)
 __doc__ = __doc__.replace("{terms}", terms_table())  # noqa: A001  (the table from the declarations)

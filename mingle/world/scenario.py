@@ -344,9 +344,11 @@ class MingleScenario(BaseScenario):
         if i == 0:  # one batched computation per step, for all robots
             ahead, behind = free_distance(self.view.lidar, self._beams, self.spec.radius, self.cfg.safety_margin)
             self._free = ahead, behind
+            self._cut = torch.zeros_like(ahead)  # what the filter refuses, robot by robot
         ahead, behind = self._free
         u = agent.action.u
         limited = limit_speed(u[:, 0], ahead[:, i], behind[:, i], self.cfg.safety_margin, self.cfg.safety_gain)
+        self._cut[:, i] = (u[:, 0] - limited).abs()
         agent.action.u = torch.stack((limited, u[:, 1]), -1)
 
     def post_step(self) -> None:
@@ -460,6 +462,7 @@ class MingleScenario(BaseScenario):
             min_net_progress=cfg.idle_speed * cfg.deadlock_s,
             gamma=cfg.gamma,
             spacing=cfg.spacing,
+            filter_cut=self._cut if previous is not None and cfg.safety_filter else torch.zeros_like(dist),
         )
 
     def _publish(self, rewards: bool) -> None:
