@@ -2,12 +2,10 @@
 freshness of the data, at 3M frames, judged on 500 unseen episodes (issue 30's pilot).
 
 Arms give batch / epochs / minibatch / lambda. ``default``: 60k / 5 / 6,000 (2,500 steps in 3M);
-``mb_1500``: four times the steps on the same data; ``batch_30k`` and ``batch_12k``: as many
-steps on fresher data (GAE bootstraps with the critic where a batch ends mid-episode), the
-first also with lambda 0.9. On ``mb_1500``, for the mode's main failure (a robot held up by a
-parked teammate): the neighbour's heading, speed and on-goal flag observed; the team's mean
-reward; entropy bonus to 0, step size to 2e-4, or both, by 3M (round 2); the filter's cut priced
-(``filter_cut`` 0.25 or 1: a full cut costs a contact): held robots reverse into parked ones (3).
+``mb_1500``, ``mb_750``, ``mb_375`` (round 4): 4, 8, 16 times the steps; ``batch_30k``, ``batch_12k``:
+as many as ``mb_1500`` on fresher data (GAE bootstraps at a batch's end). On ``mb_1500``, for robots held
+by parked ones: the neighbour's motion seen, the team's reward; entropy to 0, step size to 2e-4 or both
+(round 2); the filter's cut priced (``filter_cut`` 0.25, or 1 as a contact; round 3; 0.05, round 4).
 
 Pilot seed 100 (>= 100: never a confirmation's); ``RULE`` picks; writes ``results/learning_per_frame.json``::
 
@@ -32,6 +30,8 @@ def setting(batch: int, epochs: int, minibatch: int, lmbda: float = 0.95) -> lis
 ARMS = {
     "default": setting(60_000, 5, 6_000),
     "mb_1500": setting(60_000, 5, 1_500),
+    "mb_750": setting(60_000, 5, 750),
+    "mb_375": setting(60_000, 5, 375),
     "batch_30k": setting(30_000, 5, 1_500),
     "batch_12k": setting(12_000, 4, 1_200),
     "batch_30k_lambda_0.9": setting(30_000, 5, 1_500, 0.9),
@@ -42,6 +42,7 @@ ARMS = {
     "mb_1500_anneal": [*setting(60_000, 5, 1_500), "train.entropy_final=0.0", "train.lr_final=2e-4"],
     "mb_1500_filter_cut_0.25": [*setting(60_000, 5, 1_500), "+env.reward.filter_cut=0.25"],
     "mb_1500_filter_cut_1": [*setting(60_000, 5, 1_500), "+env.reward.filter_cut=1.0"],
+    "mb_1500_filter_cut_0.05": [*setting(60_000, 5, 1_500), "+env.reward.filter_cut=0.05"],
 }
 RULE = (
     "confirm the arm with the highest mean of sampled and mode success on the pilot seed among the arms "

@@ -14,7 +14,7 @@ import torch
 
 import mingle
 from mingle.judging import ACTIONS, EVAL_SEED, provenance, write_results
-from mingle.judging.failures import AHEAD_RAD, NEAR_M, WINDOW_S, classify, tally
+from mingle.judging.failures import AHEAD_RAD, NEAR_M, PUSH_MPS, WINDOW_S, classify, tally
 from mingle.training.evaluation import rollout_episodes
 
 
@@ -37,7 +37,7 @@ def main() -> None:
             + f"{args.checkpoint} --episodes {args.episodes} --eval-seed {args.eval_seed} --threads {args.threads}"
             + (f" --tag {args.tag}" if args.tag else "")
         ),
-        "rule": {"window_s": WINDOW_S, "near_m": NEAR_M, "ahead_rad": AHEAD_RAD},
+        "rule": {"window_s": WINDOW_S, "near_m": NEAR_M, "ahead_rad": AHEAD_RAD, "push_mps": PUSH_MPS},
     }
     for actions in ("mode", "sampled"):
         r = rollout_episodes(policy, env, args.episodes, args.eval_seed, deterministic=ACTIONS[actions])

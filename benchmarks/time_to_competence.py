@@ -1,8 +1,10 @@
 """What the fixed learning signal buys: ``doors``, 4 robots, the default configuration from
 scratch, with the fixes and without, the same seeds and frames, judged on unseen episodes.
 
-``tuned`` is today's default configuration: the fixed signal with the step size and entropy
-bonus that ``benchmarks/tuning_doors.py`` chose (``train.lr=2e-3``, ``train.entropy_coeff=3e-3``).
+``tuned`` is the fixed signal with the step size and entropy bonus that
+``benchmarks/tuning_doors.py`` chose (``train.lr=2e-3``, ``train.entropy_coeff=3e-3``); every arm
+pins the minibatch of 6,000 it ran with (``OLD_MINIBATCH``; today's 1,500 is measured on the same
+seeds by ``benchmarks/learning_per_frame_confirm.py``).
 ``fixed`` and ``original`` keep the earlier step size and entropy bonus (``UNTUNED``) and differ
 only in the signal: ``fixed`` has the horizon as truncation with GAE bootstrapping there, the
 time left in the critic's state, ``progress`` potential-based for gamma plus the named
@@ -25,9 +27,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from mingle.judging import cli, compare_arms
-from mingle.training.config import ORIGINAL_SIGNAL, UNTUNED
+from mingle.training.config import OLD_MINIBATCH, ORIGINAL_SIGNAL, UNTUNED
 
-ARMS = {"tuned": [], "fixed": list(UNTUNED), "original": [*UNTUNED, *ORIGINAL_SIGNAL]}
+ARMS = {
+    "tuned": [*OLD_MINIBATCH],
+    "fixed": [*UNTUNED, *OLD_MINIBATCH],
+    "original": [*UNTUNED, *ORIGINAL_SIGNAL, *OLD_MINIBATCH],
+}
 GOAL = {"success_rate/sampled": 0.9, "success_rate/mode": 0.8, "collision_free_rate/sampled": 0.95}
 
 

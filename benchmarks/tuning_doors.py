@@ -31,17 +31,17 @@ then run on 5 seeds (``time_to_competence.py``'s ``tuned`` arm, the same runs). 
 from __future__ import annotations
 
 from mingle.judging import cli
-from mingle.training.config import UNTUNED
+from mingle.training.config import OLD_MINIBATCH, UNTUNED
 
 
 def setting(lr: str, entropy: str = "1e-2", *more: str) -> list[str]:
     """An arm's overrides. Each spells out both the step size and the entropy bonus, so that it
     stays what was run when the default configuration changes (as it did after this sweep)."""
-    return [f"train.lr={lr}", f"train.entropy_coeff={entropy}", *more]
+    return [f"train.lr={lr}", f"train.entropy_coeff={entropy}", *OLD_MINIBATCH, *more]
 
 
 ARMS = {
-    "untuned": list(UNTUNED),
+    "untuned": [*UNTUNED, *OLD_MINIBATCH],
     "lr_1e-3": setting("1e-3"),
     "lr_1e-3_decay": setting("1e-3", "1e-2", "train.lr_final=1e-4"),
     "lr_2e-3": setting("2e-3"),

@@ -10,7 +10,7 @@ from omegaconf import OmegaConf
 import mingle
 from mingle.__main__ import main
 from mingle.training import check_config, make_training_env
-from mingle.training.config import ORIGINAL_SIGNAL, UNTUNED
+from mingle.training.config import OLD_MINIBATCH, ORIGINAL_SIGNAL, UNTUNED
 from mingle.training.schema import (
     AlgoConfig,
     CurriculumConfig,
@@ -122,7 +122,7 @@ def test_an_old_stored_config_loads():
 def test_stored_benchmark_runs_still_compare_with_their_overrides():
     from mingle.judging import harness as compare
 
-    arms = {"tuned": [], "original": [*UNTUNED, *ORIGINAL_SIGNAL]}  # benchmarks/time_to_competence.py
+    arms = {"tuned": [*OLD_MINIBATCH], "original": [*UNTUNED, *ORIGINAL_SIGNAL, *OLD_MINIBATCH]}  # time_to_competence
     for arm, overrides in arms.items():
         folder = ROOT / "benchmarks" / "checkpoints" / "time_to_competence" / arm / "seed0"
         if not (folder / "config.yaml").is_file():

@@ -65,3 +65,15 @@ def test_the_recorded_command_parses(name, command, renamed, monkeypatch):
 
 def test_a_command_the_script_no_longer_takes_is_caught(monkeypatch):
     assert not parses("python benchmarks/update_cost.py --rounds 3 --no-such-option", monkeypatch)
+
+
+def test_a_bare_results_name_with_dots_goes_to_the_results_folder(monkeypatch, tmp_path):
+    # an arm such as ``mb_1500_filter_cut_0.25`` names a results file with a dot in it
+    from mingle.judging import results
+
+    monkeypatch.setattr(results, "results_folder", lambda: tmp_path / "results")
+    monkeypatch.chdir(tmp_path)
+    out = results.write_results("mode_failures_cut_0.25-3M", {"x": float("nan")})
+    assert out == tmp_path / "results" / "mode_failures_cut_0.25-3M.json"
+    assert out.read_text() == '{\n "x": null\n}\n'
+    assert results.write_results("here.json", {}) == Path("here.json") and (tmp_path / "here.json").is_file()

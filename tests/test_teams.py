@@ -37,8 +37,10 @@ def test_the_earlier_signal_and_step_size_are_pinned_in_every_step_of_the_shippe
             assert (cfg.train.lr, cfg.train.entropy_coeff) == (3e-4, 1e-2), (team, step)
 
 
-def test_the_shipped_doors_4_recipe_is_todays_default_configuration(tmp_path):
+def test_the_shipped_doors_4_recipe_is_todays_default_configuration_but_its_minibatch(tmp_path):
     today = _flat(OmegaConf.to_container(mingle.config(["seed=3"]), resolve=True))
+    assert today["train.minibatch_size"] == 1500
+    today["train.minibatch_size"] = 6000  # OLD_MINIBATCH: what the shipped team was trained with
     for step, template in teams.RECIPES["doors-4"]:
         cfg = mingle.config(teams.step_overrides("doors-4", step, template, 3, tmp_path, Path("x.pt")))
         wanted = _flat(OmegaConf.to_container(cfg, resolve=True))

@@ -423,18 +423,23 @@ def render_goal_status(data: dict) -> str:
     """The open competence goal in one paragraph: each target and the best measured recipe's
     mean over its seeds (the arm other than ``default``), met or missed."""
     arm = next(a for a in data["arms"] if a != "default")
+    # the recipe is today's default when composing its overrides changes nothing
+    today = mingle.config(data["arms"][arm]["overrides"]) == mingle.config()
+    before = "the earlier default" if today else "default"
     parts, met = [], True
     for key, row in data["goal"].items():
         metric, actions = key.split("/")
         met &= row[arm]["met"]
-        value = f"{num(row[arm]['mean'])} (default {num(row['default']['mean'])})"
+        value = f"{num(row[arm]['mean'])} ({before} {num(row['default']['mean'])})"
         parts.append(f"{METRICS.get(metric, metric)} {ACTIONS[actions]} ≥ {num(row['target'], '.2f')}: {value}")
     seeds = len(data["arms"][arm]["seeds"])
     head = "**Met**" if met else "**Not met yet**"
     return (
         f"{head}: a `doors` team of four trained from scratch within {frames(data['frames_per_run'])} frames, on "
         f"the mean of {seeds} seeds and {data['episodes']} unseen episodes each, by the best recipe measured "
-        f"(`{arm}`): " + "; ".join(parts) + f" (`{data['command']}`, commit `{data['commit'][:7]}`)."
+        f"(`{arm}`{', now the default' if today else ''}): "
+        + "; ".join(parts)
+        + f" (`{data['command']}`, commit `{data['commit'][:7]}`)."
     )
 
 

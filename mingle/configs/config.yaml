@@ -18,7 +18,7 @@ train:
   init_critic: true        # false: take only the actor from train.init (e.g. a new kind of critic)
   frames_per_batch: 60_000 # one PPO iteration: num_envs x max_steps = 200 x 300
   epochs: 5                # passes over each batch
-  minibatch_size: 6_000    # frames per gradient step
+  minibatch_size: 1_500    # frames per gradient step: 10,000 steps in 3M frames (learning_per_frame_confirm.py)
   lr: 2.0e-3               # benchmarks/tuning_doors.py: 3e-4 moved the policy too little per batch
   lr_final: null           # a number: lr falls linearly to it over train.frames (null: constant)
   max_grad_norm: 1.0

@@ -12,19 +12,22 @@ mirrored robots in a doorway); else ``pair_standoff`` when at least two are left
 standoff; else ``held_by_parked`` when a left-out robot is in a standoff while every other robot
 is on its goal (so the robot it keeps clear of has parked on or by its goal, in its way); else
 ``lone_idler`` when one is left out idling alone; else ``other`` (still driving, stopped by a
-wall). The same unseen episodes are classified with sampled actions for comparison.
+wall). Across kinds, a failed episode is *pushing* when a left-out robot's command was cut by
+the safety filter by more than ``PUSH_MPS`` on average over the window (it keeps driving into
+what its scan sees). The same unseen episodes are classified with sampled actions for comparison.
 """
 
 from __future__ import annotations
 
 import torch
 
-WINDOW_S, NEAR_M, AHEAD_RAD = 3.0, 0.45, 0.8
+WINDOW_S, NEAR_M, AHEAD_RAD, PUSH_MPS = 3.0, 0.45, 0.8, 0.05
 KINDS = ("face_to_face", "pair_standoff", "held_by_parked", "lone_idler", "other")
 
 
 def classify(rollout, layout: dict[str, slice], dt: float) -> dict[str, torch.Tensor]:
-    """Per episode [B]: failed (bool) and its kind (index into ``KINDS``, -1 for a success)."""
+    """Per episode [B]: failed (bool), its kind (index into ``KINDS``, -1 for a success) and
+    pushing (bool; False where the rollout has no ``filter_cut`` info)."""
     info = rollout["next", "agents", "info"]
     obs = rollout["next", "agents", "observation"]  # [B, T, N, obs]
     w = max(1, round(WINDOW_S / dt))
@@ -45,11 +48,16 @@ def classify(rollout, layout: dict[str, slice], dt: float) -> dict[str, torch.Te
     kind[standoff.any(-1) & (left_out.sum(-1) == 1)] = KINDS.index("held_by_parked")
     kind[standoff.sum(-1) >= 2] = KINDS.index("pair_standoff")
     kind[facing.sum(-1) >= 2] = KINDS.index("face_to_face")
-    return {"failed": failed, "kind": torch.where(failed, kind, torch.full_like(kind, -1))}
+    pushing = torch.zeros_like(failed)
+    if "filter_cut" in info.keys():
+        pushing = (info["filter_cut"][:, tail].squeeze(-1).mean(1) > PUSH_MPS) & left_out
+        pushing = pushing.any(-1) & failed
+    return {"failed": failed, "kind": torch.where(failed, kind, torch.full_like(kind, -1)), "pushing": pushing}
 
 
 def tally(out: dict[str, torch.Tensor]) -> dict:
-    """How many of the episodes failed, and how many of each kind."""
+    """How many of the episodes failed, how many of each kind, and of each kind how many pushing."""
     failed = int(out["failed"].sum())
     counts = {k: int((out["kind"] == i).sum()) for i, k in enumerate(KINDS)}
-    return {"episodes": len(out["failed"]), "failed": failed, "kinds": counts}
+    pushing = {k: int(((out["kind"] == i) & out["pushing"]).sum()) for i, k in enumerate(KINDS)}
+    return {"episodes": len(out["failed"]), "failed": failed, "kinds": counts, "pushing": pushing}

@@ -251,30 +251,39 @@ def plot_term_effects(results: dict, path: str | Path | None = None) -> Figure:
     return fig
 
 
-def plot_failure_kinds(tallies: dict[str, dict], path: str | Path | None = None) -> Figure:
+def plot_failure_kinds(
+    tallies: dict[str, dict], path: str | Path | None = None, actions: tuple[str, ...] = ("mode", "sampled")
+) -> Figure:
     """Stacked bars of why episodes failed (``benchmarks/mode_failures.py``), one bar per team and
-    way of acting: ``tallies`` maps a label to a ``mode_failures`` results file. The bar's height
-    is the share of its episodes that failed, split by kind. Saved to ``path`` when given.
+    way of acting in ``actions``: ``tallies`` maps a label to a ``mode_failures`` results file. The
+    bar's height is the share of its episodes that failed, split by kind; where the file counts
+    them, a hatched bar over it marks the share that failed *pushing* (the safety filter cutting
+    a left-out robot's command). Saved to ``path`` when given.
 
-    >>> fig = plot_failure_kinds({"doors-4": benchmark_results("mode_failures_doors-4")})
-    >>> fig.axes[0].get_ylabel()
-    'share of the episodes that failed'
+    >>> fig = plot_failure_kinds({"doors-4": benchmark_results("mode_failures_doors-4")}, actions=("mode",))
+    >>> fig.axes[0].get_ylabel(), len(fig.axes[0].get_xticks())
+    ('share of the episodes that failed', 1)
     """
-    fig = Figure(figsize=(2.8 + 0.75 * len(tallies) * len(ACTIONS), 3.6), dpi=110)  # the book shows ~690 px
+    fig = Figure(figsize=(2.8 + 0.6 * len(tallies) * len(actions), 3.6), dpi=110)  # the book shows ~690 px
     ax = fig.add_subplot(1, 1, 1)
     labels, x = [], 0
     for label, result in tallies.items():
-        for actions in ("mode", "sampled"):
-            tally, bottom = result[actions], 0.0
+        for way in actions:
+            tally, bottom = result[way], 0.0
             for k, kind in enumerate(KINDS):
                 share = tally["kinds"][kind] / tally["episodes"]
                 ax.bar(x, share, bottom=bottom, color=COLOURS[k], label=kind.replace("_", " ") if x == 0 else None)
                 bottom += share
-            labels.append(f"{label}\n{actions}")
+            if "pushing" in tally:  # files written before the pushing count have none
+                pushed = sum(tally["pushing"].values()) / tally["episodes"]
+                ax.bar(x, pushed, fill=False, hatch="///", linewidth=0, label="of which pushing" if x == 0 else None)
+            labels.append(f"{label}\n{way}" if len(actions) > 1 else label)
             x += 1
     ax.set_xticks(range(len(labels)), labels, fontsize=8)
     ax.set_ylabel("share of the episodes that failed")
-    ax.set_title(f"why episodes failed ({next(iter(tallies.values()))['mode']['episodes']} unseen each)", fontsize=9)
+    way = f", by the {actions[0]}" if len(actions) == 1 else ""
+    episodes = next(iter(tallies.values()))[actions[0]]["episodes"]
+    ax.set_title(f"why episodes failed ({episodes} unseen each{way})", fontsize=9)
     ax.set_ylim(0, 1)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))  # beside the bars, not over them
     ax.grid(alpha=0.3, axis="y")

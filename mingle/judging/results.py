@@ -86,9 +86,10 @@ def results_header(command: str, frames_per_run: int, episodes: int, eval_seed: 
 
 def write_results(path: str | Path, results: dict, indent: int = 1) -> Path:
     """Write ``results`` as JSON to ``path`` atomically, nan and infinities as ``null``; a bare
-    name (no folder, no suffix) is a file of :func:`results_folder`."""
+    name (no folder, not ending in ``.json``; it may hold dots, as ``filter_cut_0.25`` does) is
+    a file of :func:`results_folder`."""
     path = Path(path)
-    if path.parent == Path(".") and not path.suffix:
+    if path.parent == Path(".") and path.suffix != ".json":
         path = results_folder() / f"{path}.json"
     return write_text(path, json.dumps(json_safe(results), indent=indent) + "\n")
 

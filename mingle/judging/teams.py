@@ -18,7 +18,7 @@ import statistics
 from pathlib import Path
 
 from ..training import load_checkpoint
-from ..training.config import ORIGINAL_SIGNAL, UNTUNED
+from ..training.config import OLD_MINIBATCH, ORIGINAL_SIGNAL, UNTUNED
 from ..training.evaluation import ACTIONS, evaluate_checkpoint
 from .comparison import METRICS, compare_arms, summarize_arm
 from .harness import train_run
@@ -42,16 +42,16 @@ HARDEST = [
 # "{doors-4-original}") the final checkpoint of the same seed's run of that recipe (the shipped
 # team for seed 0 when the recipe is shipped and has no seed-0 folder).
 RECIPES: dict[str, list[tuple[str, list[str]]]] = {
-    # Today's defaults, 4.2M frames per run; seed 0 is the shipped team.
+    # The defaults of its day (today's but for the minibatch), 4.2M frames per run; seed 0 is the shipped team.
     "doors-4": [
-        ("stage1", []),
-        ("stage2", ["train.init={init}"]),
+        ("stage1", [*OLD_MINIBATCH]),
+        ("stage2", [*OLD_MINIBATCH, "train.init={init}"]),
     ],
     # The same two runs under the earlier signal and step size: the team shipped before the
     # signal was fixed (its seed 0, kept under benchmarks/checkpoints/teams/doors-4-original/).
     "doors-4-original": [
-        ("stage1", [*EARLIER]),
-        ("stage2", [*EARLIER, "train.init={init}"]),
+        ("stage1", [*EARLIER, *OLD_MINIBATCH]),
+        ("stage2", [*EARLIER, *OLD_MINIBATCH, "train.init={init}"]),
     ],
     "curriculum-doors-6": [
         (

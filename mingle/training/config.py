@@ -45,6 +45,11 @@ ORIGINAL_SIGNAL = (
 # curriculum comparisons and the untuned arms of the benchmarks were trained with these.
 UNTUNED = ("train.lr=3e-4", "train.entropy_coeff=1e-2")
 
+# The minibatch of the default configuration before benchmarks/learning_per_frame_confirm.py
+# chose today's 1,500 (four times the gradient steps on each batch): the shipped doors-4 team,
+# time_to_competence and the tuning sweep were trained with it, and pin it.
+OLD_MINIBATCH = ("train.minibatch_size=6000",)
+
 
 def config(overrides: Sequence[str] = ()) -> DictConfig:
     """The experiment configuration with Hydra-style ``overrides``.

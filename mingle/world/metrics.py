@@ -140,6 +140,11 @@ STEP_METRICS: dict[str, StepMetric] = {
         summary="min",
         meaning="the gap (m, surface to surface) to the nearest other robot, inf when the robot is alone",
     ),
+    "filter_cut": StepMetric(
+        lambda v, r: v.filter_cut,  # m/s; 0 without the safety filter
+        summary="mean",
+        meaning="the forward speed (m/s) the safety filter cut from the robot's command this step (0 without it)",
+    ),
 }
 #: Their names (the keys every step's info holds besides the reward terms).
 METRIC_KEYS = tuple(STEP_METRICS)
