@@ -1,11 +1,11 @@
 """Learning per frame on ``doors`` with 4 robots: what sets the gradient steps per frame and the
 freshness of the data, at 3M frames, judged on 500 unseen episodes (issue 30's pilot).
 
-Arms give batch / epochs / minibatch / lambda. ``default``: 60k / 5 / 6,000 (2,500 steps in 3M);
-``mb_1500``, ``mb_750``, ``mb_375`` (round 4): 4, 8, 16 times the steps; ``batch_30k``, ``batch_12k``:
-as many as ``mb_1500`` on fresher data (GAE bootstraps at a batch's end). On ``mb_1500``, for robots held
-by parked ones: the neighbour's motion seen, the team's reward; entropy to 0, step size to 2e-4 or both
-(round 2); the filter's cut priced (``filter_cut`` 0.25, or 1 as a contact; round 3; 0.05, round 4).
+Arms give batch / epochs / minibatch / lambda: ``default`` 60k / 5 / 6,000 (2,500 steps in 3M); ``mb_1500``,
+``mb_750``, ``mb_375``: 4, 8, 16 times the steps; ``batch_30k``, ``batch_12k``: as many as ``mb_1500`` on
+fresher data (GAE bootstraps at a batch's end). On ``mb_1500``, for robots held by parked ones: the
+neighbour's motion, the team reward; entropy to 0, step size to 2e-4, both (round 2); the filter's cut
+priced (``filter_cut`` 0.25, 1 as a contact: round 3; 0.05 and ``mb_750``: round 4).
 
 Pilot seed 100 (>= 100: never a confirmation's); ``RULE`` picks; writes ``results/learning_per_frame.json``::
 
@@ -54,8 +54,7 @@ RULE = (
     "same-process measure, added after the first pilot evaluation, replaces them where it exists."
 )
 WALL_RATIO = 1.25  # at most this cost over the default's
-# the same update as mb_1500 (a schedule changes numbers, not work)
-TWIN = {a: "mb_1500" for a in ARMS if a.startswith("mb_1500_")}
+TWIN = {a: "mb_1500" for a in ARMS if a.startswith("mb_1500_")}  # mb_1500's update: a schedule changes no work
 
 
 def finish(results: dict, plots) -> None:
