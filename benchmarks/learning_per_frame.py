@@ -1,11 +1,11 @@
 """Learning per frame on ``doors`` with 4 robots: what sets the gradient steps per frame and the
 freshness of the data, at 3M frames, judged on 500 unseen episodes (issue 30's pilot).
 
-Arms give batch / epochs / minibatch / lambda: ``default`` 60k / 5 / 6,000 (2,500 steps in 3M); ``mb_1500``,
-``mb_750``, ``mb_375``: 4, 8, 16 times the steps; ``batch_30k``, ``batch_12k``: as many as ``mb_1500`` on
-fresher data (GAE bootstraps at a batch's end). On ``mb_1500``, for robots held by parked ones: the
-neighbour's motion, the team reward; entropy to 0, step size to 2e-4, both (round 2); the filter's cut
-priced (``filter_cut`` 0.25, 1 as a contact: round 3; 0.05 and ``mb_750``: round 4).
+Arms: batch / epochs / minibatch / lambda; ``default`` 60k / 5 / 6,000 (2,500 steps in 3M); ``mb_1500``,
+``mb_750``, ``mb_375``: 4, 8, 16 times the steps; ``batch_*``: fresher data (GAE bootstraps at a batch's
+end). On ``mb_1500`` for robots held by parked ones: the neighbour's motion, the team reward; round 2:
+schedules; 3: the filter's cut priced (1 as a contact); 4: ``mb_750``, a smaller price; 5: the cut priced
+only with a teammate near (``crowd_cut``), and GAE's lambda.
 
 Pilot seed 100 (>= 100: never a confirmation's); ``RULE`` picks; writes ``results/learning_per_frame.json``::
 
@@ -19,12 +19,8 @@ from mingle.judging import benchmark_results, cli, results_folder
 
 def setting(batch: int, epochs: int, minibatch: int, lmbda: float = 0.95) -> list[str]:
     """An arm's overrides: frames per batch, epochs, minibatch size and GAE's lambda."""
-    return [
-        f"train.frames_per_batch={batch}",
-        f"train.epochs={epochs}",
-        f"train.minibatch_size={minibatch}",
-        f"train.lmbda={lmbda}",
-    ]
+    keys = ("frames_per_batch", "epochs", "minibatch_size", "lmbda")
+    return [f"train.{k}={v}" for k, v in zip(keys, (batch, epochs, minibatch, lmbda), strict=True)]
 
 
 ARMS = {
@@ -43,6 +39,10 @@ ARMS = {
     "mb_1500_filter_cut_0.25": [*setting(60_000, 5, 1_500), "+env.reward.filter_cut=0.25"],
     "mb_1500_filter_cut_1": [*setting(60_000, 5, 1_500), "+env.reward.filter_cut=1.0"],
     "mb_1500_filter_cut_0.05": [*setting(60_000, 5, 1_500), "+env.reward.filter_cut=0.05"],
+    "mb_1500_crowd_cut_0.25": [*setting(60_000, 5, 1_500), "+env.reward.crowd_cut=0.25"],
+    "mb_1500_crowd_cut_1": [*setting(60_000, 5, 1_500), "+env.reward.crowd_cut=1.0"],
+    "mb_1500_lambda_0.9": setting(60_000, 5, 1_500, 0.9),
+    "mb_1500_lambda_0.99": setting(60_000, 5, 1_500, 0.99),
 }
 RULE = (
     "confirm the arm with the highest mean of sampled and mode success on the pilot seed among the arms "
@@ -53,8 +53,7 @@ RULE = (
     "over the default's: the pilot's wall times came under uneven load (load average 4-7), so the "
     "same-process measure, added after the first pilot evaluation, replaces them where it exists."
 )
-WALL_RATIO = 1.25  # at most this cost over the default's
-TWIN = {a: "mb_1500" for a in ARMS if a.startswith("mb_1500_")}  # mb_1500's update: a schedule changes no work
+WALL_RATIO, TWIN = 1.25, {a: "mb_1500" for a in ARMS if a.startswith("mb_1500_")}  # TWIN: mb_1500's update
 
 
 def finish(results: dict, plots) -> None:

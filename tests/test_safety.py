@@ -48,7 +48,9 @@ def test_filtered_robot_stops_short_of_the_wall(on):
 def test_filter_cut_is_what_the_filter_refused(on):
     # a burger (0.22 m/s top speed) drives at a wall: nothing is cut in the open; pressed
     # against the wall the whole command is cut, and filter_cut pays -w * cut / 0.22 for it
-    env, sc = make_world(layout="open", n_agents=1, safety_filter=on, safety_margin=0.1, reward={"filter_cut": 0.5})
+    env, sc = make_world(
+        layout="open", n_agents=1, safety_filter=on, safety_margin=0.1, reward={"filter_cut": 0.5, "crowd_cut": 0.5}
+    )
     sc.place(pos=[[0.0, 0.0]], heading=[0.0], goal=[[-1.0, 0.0]])  # 1.5 m from the wall at x = 1.5
     drive(env, 0.2, 0.0, 1)
     assert sc.view.filter_cut[0, 0].item() == 0.0
@@ -57,5 +59,19 @@ def test_filter_cut_is_what_the_filter_refused(on):
     cut = 0.11 if on else 0.0
     assert sc.view.filter_cut[0, 0].item() == pytest.approx(cut, abs=1e-3)
     assert infos[0]["reward_filter_cut"][0].item() == pytest.approx(-0.5 * cut / 0.22, abs=5e-3)
+    assert infos[0]["reward_crowd_cut"][0].item() == 0.0  # a wall's cut: no teammate near
     drive(env, -0.1, 0.0, 1)  # backing away is free
     assert sc.view.filter_cut[0, 0].item() == pytest.approx(0.0, abs=1e-6)
+
+
+def test_crowd_cut_prices_only_a_cut_with_a_teammate_near():
+    # robot 0 drives at robot 1, 0.14 m of free travel ahead (centres 0.35 m apart, radius 0.105):
+    # the filter lets 2 * (0.14 - 0.1) = 0.08 of its 0.11 m/s through; robot 1 faces open floor
+    env, sc = make_world(layout="open", n_agents=2, safety_filter=True, safety_margin=0.1, reward={"crowd_cut": 0.5})
+    sc.place(pos=[[0.0, 0.0], [0.35, 0.0]], heading=[0.0, 0.0], goal=[[-1.0, 1.0], [-1.0, -1.0]])
+    _, rewards, _, infos = drive(env, 0.11, 0.0, 1)
+    cut = sc.view.filter_cut[0]
+    assert cut.tolist() == pytest.approx([0.03, 0.0], abs=2e-3)
+    assert sc.view.neighbour_gap[0, 0].item() < 0.3  # within spacing (0.3 m)
+    assert infos[0]["reward_crowd_cut"][0].item() == pytest.approx(-0.5 * 0.03 / 0.22, abs=1e-2)
+    assert infos[1]["reward_crowd_cut"][0].item() == 0.0

@@ -193,6 +193,17 @@ def filter_cut(v: StepView) -> Tensor:
     return -(v.filter_cut / v.max_speed).clamp(0.0, 1.0)
 
 
+@term(
+    0.0,
+    "``-w * c / v_max`` while another robot is within\n``spacing`` (m); c as in ``filter_cut``",
+    penalty=True,
+)
+def crowd_cut(v: StepView) -> Tensor:
+    # the price only where a teammate is what the robot drives into: a wall's or a door's cut
+    # costs nothing, so early training, which meets walls at every turn, is not slowed by it
+    return filter_cut(v) * (v.neighbour_gap < v.spacing).float()
+
+
 #: Terms scaled by the training's penalty warm-up (``train.penalty_warmup``): those declared ``penalty=True``.
 PENALTIES = tuple(name for name, fn in TERMS.items() if fn.penalty)
 __doc__ = __doc__.replace("{terms}", terms_table())  # noqa: A001  (the table from the declarations)
