@@ -1,11 +1,10 @@
-"""Learning per frame on ``doors`` with 4 robots: what sets the gradient steps per frame and the
-freshness of the data, at 3M frames, judged on 500 unseen episodes (issue 30's pilot).
+"""Learning per frame (issue 30's pilot): ``doors``, 4 robots, 3M frames, 500 unseen episodes.
 
 Arms: batch / epochs / minibatch / lambda; ``default`` 60k / 5 / 6,000 (2,500 steps in 3M); ``mb_1500``,
 ``mb_750``, ``mb_375``: 4, 8, 16 times the steps; ``batch_*``: fresher data (GAE bootstraps at a batch's
 end). On ``mb_1500`` for robots held by parked ones: the neighbour's motion, the team reward; round 2:
 schedules; 3: the filter's cut priced (1 as a contact); 4: ``mb_750``, a smaller price; 5: the cut priced
-only with a teammate near (``crowd_cut``), and GAE's lambda.
+only with a teammate near (``crowd_cut``), and GAE's lambda; 6: prices from 0.6 of training on.
 
 Pilot seed 100 (>= 100: never a confirmation's); ``RULE`` picks; writes ``results/learning_per_frame.json``::
 
@@ -44,6 +43,8 @@ ARMS = {
     "mb_1500_lambda_0.9": setting(60_000, 5, 1_500, 0.9),
     "mb_1500_lambda_0.99": setting(60_000, 5, 1_500, 0.99),
 }
+LATE = (("filter_cut", 0.25), ("filter_cut", 1.0), ("crowd_cut", 1.0))  # round 6: priced from 1.8M frames on
+ARMS |= {f"mb_1500_late_{t}_{w:g}": [*ARMS["mb_1500"], f"+env.reward.{t}={w}", "train.price_from=0.6"] for t, w in LATE}
 RULE = (
     "confirm the arm with the highest mean of sampled and mode success on the pilot seed among the arms "
     "whose training costs at most 1.25 times the default's wall time (the default's 3M frames take 744-985 s "

@@ -259,6 +259,34 @@ def test_penalty_warmup_ramps_the_contact_weights():
     assert penalty_scale(0, small().train) == 1.0  # no warm-up by default
 
 
+def test_price_from_holds_the_filter_prices_off_until_late():
+    from mingle.training.callbacks import price_scale
+
+    cfg = small("train.frames=1000", "train.price_from=0.6")
+    assert [price_scale(f, cfg.train) for f in (0, 599, 600, 900)] == [0.0, 0.0, 1.0, 1.0]
+    cfg = small("train.frames=1000", "train.price_from=0.6", "train.penalty_warmup=0.8", "train.penalty_start=0.2")
+    assert price_scale(700, cfg.train) == pytest.approx(0.2 + 0.8 * 0.7 / 0.8)  # then as the warm-up says
+    assert price_scale(0, small().train) == 1.0  # from the start by default
+
+
+def test_the_warmup_callback_switches_the_prices_on_at_price_from():
+    from types import SimpleNamespace
+
+    from mingle.training.callbacks import PenaltyWarmup
+
+    cfg = small("train.frames=1000", "train.price_from=0.5")
+    _, scenario = mingle.make_world(
+        layout="open", n_agents=2, num_envs=2, reward={"crowd_cut": 2.0, "collision_agent": 1.0}
+    )
+    view = SimpleNamespace(train=cfg.train, scenario=scenario, frames=400)
+    warmup, row = PenaltyWarmup(), {}
+    warmup.on_update_end(view, None, row)
+    assert (scenario.weights["crowd_cut"], scenario.weights["collision_agent"]) == (0.0, 1.0)
+    view.frames = 500
+    warmup.on_update_end(view, None, row)
+    assert (scenario.weights["crowd_cut"], scenario.weights["collision_agent"]) == (2.0, 1.0)
+
+
 def test_learning_rate_falls_linearly_to_lr_final():
     from mingle.training.ppo import learning_rate
 

@@ -31,6 +31,7 @@ train:
   critic_loss: l2           # l2 | smooth_l1 | l1
   penalty_warmup: 0.0       # share of training over which collision/proximity weights ramp up
   penalty_start: 1.0        # their multiplier at the start of the ramp
+  price_from: 0.0           # share of training before which the safety filter's prices (PRICES) are off
   normalize_advantage: true  # standardise advantages over the batch (not across robots)
 
 log:

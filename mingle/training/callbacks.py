@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 from tensordict import TensorDictBase
 from tqdm.auto import tqdm
 
-from ..world.rewards import PENALTIES
+from ..world.rewards import PENALTIES, PRICES
 
 if TYPE_CHECKING:
     import torch
@@ -131,13 +131,24 @@ def entropy_coeff(frames: int, train: TrainConfig) -> float:
     return _linear(train.entropy_coeff, train.entropy_final, frames, train.frames)
 
 
+def price_scale(frames: int, train: TrainConfig) -> float:
+    """Multiplier of the safety filter's prices (``PRICES``) after ``frames`` frames: 0 before
+    ``train.price_from`` of training, then :func:`penalty_scale`. A price charged from the start
+    slows a team that still meets walls and teammates at every turn; charged late, it only
+    weans a team that already reaches its goals off pushing into the filter."""
+    return 0.0 if frames < train.price_from * train.frames else penalty_scale(frames, train)
+
+
 class PenaltyWarmup(Callback):
-    """Scales the contact and proximity terms (``PENALTIES``) by :func:`penalty_scale`."""
+    """Scales the contact and proximity terms (``PENALTIES``) by :func:`penalty_scale` and the
+    safety filter's prices by :func:`price_scale`."""
 
     def _apply(self, trainer: TrainerView) -> float:
         scale = penalty_scale(trainer.frames, trainer.train)
         if trainer.scenario is not None:
             trainer.scenario.scale_terms(PENALTIES, scale)
+            if trainer.train.price_from > 0:
+                trainer.scenario.scale_terms(PRICES, price_scale(trainer.frames, trainer.train))
         return scale
 
     def on_stage_start(self, trainer: TrainerView) -> None:

@@ -112,6 +112,7 @@ class TrainConfig(Section):
     critic_loss: str = checked(one_of("l2", "l1", "smooth_l1"))
     penalty_warmup: float = checked(number(0, 1), 0.0)
     penalty_start: float = checked(number(0, 1), 1.0)
+    price_from: float = checked(number(0, 1, high_open=True), 0.0)
     normalize_advantage: bool = checked(FLAG)
 
     def __post_init__(self) -> None:

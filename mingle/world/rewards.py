@@ -206,6 +206,8 @@ def crowd_cut(v: StepView) -> Tensor:
 
 #: Terms scaled by the training's penalty warm-up (``train.penalty_warmup``): those declared ``penalty=True``.
 PENALTIES = tuple(name for name, fn in TERMS.items() if fn.penalty)
+#: The safety filter's prices, which ``train.price_from`` holds off until late in training.
+PRICES = ("filter_cut", "crowd_cut")
 __doc__ = __doc__.replace("{terms}", terms_table())  # noqa: A001  (the table from the declarations)
 
 
