@@ -73,6 +73,20 @@ def test_quote_reads_and_formats_the_file():
     assert quote("pretrained/doors-4:frames:,d") == f"{card['frames']:,d}"
 
 
+def test_a_quoted_key_may_hold_dots(tmp_path, monkeypatch):
+    # an arm named "cut_0.25" beside one named "cut_0": the path finds the key with the dot
+    import mingle.judging.results as results
+
+    data = {"arms": {"cut_0": {"x": 1.0}, "cut_0.25": {"x": 2.5}, "a.b": [7, {"c.d": 3}]}}
+    (tmp_path / "dots.json").write_text(json.dumps(data))
+    monkeypatch.setattr(results, "results_folder", lambda: tmp_path)
+    assert quote("dots:arms.cut_0.25.x:.2f") == "2.50"
+    assert quote("dots:arms.cut_0.x:.2f") == "1.00"
+    assert quote("dots:arms.a.b.1.c.d:d") == "3"
+    with pytest.raises(ValueError, match="'cut_1'"):
+        quote("dots:arms.cut_1.x")
+
+
 @pytest.mark.parametrize(
     "spec, message",
     [

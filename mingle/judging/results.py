@@ -128,6 +128,26 @@ def benchmark_results(name: str) -> dict:
     return json.loads(path.read_text())
 
 
+def _walk(value: object, steps: list[str], spec: str, where: str) -> object:
+    """Follow ``steps`` into nested lists (by index) and dicts. A key may hold dots itself (an
+    arm named ``filter_cut_0.25``): each way of joining the next steps into a key is tried,
+    shortest first, until the rest of the path resolves."""
+    if not steps:
+        return value
+    step, first_error = steps[0], None
+    if isinstance(value, list) and step.lstrip("-").isdigit() and -len(value) <= int(step) < len(value):
+        return _walk(value[int(step)], steps[1:], spec, where)
+    if isinstance(value, dict):
+        for j in range(1, len(steps) + 1):
+            key = ".".join(steps[:j])
+            if key in value:
+                try:
+                    return _walk(value[key], steps[j:], spec, where)
+                except ValueError as err:
+                    first_error = first_error or err
+    raise first_error or ValueError(f"{spec!r}: no {step!r} {where}")
+
+
 def quote(spec: str) -> str:
     """One measured number from a shipped results file, formatted for prose:
     ``"<name>:<dotted.path>[:<format>]"``, where ``<name>`` is a file of ``mingle/results`` or
@@ -148,13 +168,7 @@ def quote(spec: str) -> str:
     path, _, divisor = path.partition("/")  # "seconds/60": minutes
     card = name.startswith("pretrained/")
     value: object = _card(name.removeprefix("pretrained/")) if card else benchmark_results(name)
-    for step in path.split("."):
-        if isinstance(value, list) and step.lstrip("-").isdigit() and -len(value) <= int(step) < len(value):
-            value = value[int(step)]
-        elif isinstance(value, dict) and step in value:
-            value = value[step]
-        else:
-            raise ValueError(f"{spec!r}: no {step!r} at this point of {name}.json (path {path!r})")
+    value = _walk(value, path.split("."), spec, f"at this point of {name}.json (path {path!r})")
     if divisor:
         try:
             value = value / float(divisor)
