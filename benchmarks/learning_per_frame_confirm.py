@@ -2,9 +2,10 @@
 frames, 500 unseen episodes each, against the default, with issue 30's goal (the 5-seed mean
 >= 0.9 sampled, >= 0.8 by the mode, >= 0.95 collision-free).
 
-``CHOSEN`` is what ``benchmarks/learning_per_frame.py``'s rule picked from the pilot's first three
+``EARLIER`` is what ``benchmarks/learning_per_frame.py``'s rule picked from the pilot's first three
 arms (``default``, ``mb_1500``, ``batch_30k``, seed 100) once their cost was measured side by side
-(``benchmarks/update_cost.py``). Both arms spell out their settings, as in the pilot. The
+(``benchmarks/update_cost.py``), and is now the default; ``CHOSEN`` is what it picked after round 6,
+judged against ``EARLIER``. The arms spell out their settings, as in the pilot. The
 ``default`` arm is the configuration and the seeds of ``time_to_competence``'s ``tuned`` arm: its
 runs may be linked in (``runs/<name>/default/seed<s>`` -> ``benchmarks/checkpoints/
 time_to_competence/tuned/seed<s>``) rather than trained again; the harness checks that their
@@ -24,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from learning_per_frame import ARMS  # noqa: E402
 from time_to_competence import goal_block  # noqa: E402
 
-CHOSEN = "mb_1500"
+EARLIER, CHOSEN = "mb_1500", "mb_1500_late_filter_cut_0.25"
 
 
 def finish(results: dict, plots: Path) -> None:
@@ -40,8 +41,8 @@ def finish(results: dict, plots: Path) -> None:
 if __name__ == "__main__":
     cli(
         "learning_per_frame_confirmation",
-        {"default": ARMS["default"], CHOSEN: ARMS[CHOSEN]},
-        compare=(CHOSEN, "default"),
+        {a: ARMS[a] for a in ("default", EARLIER, CHOSEN)},
+        compare=(CHOSEN, EARLIER),
         seeds=5,
         frames=3_000_000,
         description=__doc__.splitlines()[0],
