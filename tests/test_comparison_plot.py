@@ -44,3 +44,18 @@ def test_the_learning_curves_come_from_the_seeds_records_when_no_runs_are_given(
     drawn = [(list(line.get_xdata()), list(line.get_ydata())) for line in ax.get_lines()]
     assert drawn == [(c["frames"], c["success_rate"]) for c in expected.values()]
     assert "training batches" in ax.get_title()
+
+
+def test_a_pilot_of_many_arms_gets_one_full_width_panel_per_metric():
+    # learning_per_frame holds more arms than fit side by side: each metric gets its own row,
+    # each tick one line naming arm and way of acting, and the title counts the arms
+    results = mingle.judging.benchmark_results("learning_per_frame")
+    arms = list(results["arms"])
+    assert len(arms) > mingle.judging.plots.MANY_ARMS
+    fig = mingle.judging.plot_comparison(results)
+    success, collision_free = fig.axes[:2]
+    assert success.get_position().width == pytest.approx(collision_free.get_position().width)
+    assert success.get_position().y0 > collision_free.get_position().y1  # stacked, not side by side
+    labels = [t.get_text() for t in success.get_xticklabels()]
+    assert labels[:2] == [f"{arms[0]} · sampled", f"{arms[0]} · mode"] and len(labels) == 2 * len(arms)
+    assert fig.texts[0].get_text().startswith(f"{len(arms)} arms:")

@@ -15,6 +15,7 @@ from .sweeps import Curve, read_run
 
 COLOURS = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#000000")  # Okabe-Ito
 MARKERS = ("o", "s", "^", "D", "v", "P", "X")
+MANY_ARMS = 6  # beyond this many arms, names would overlap side by side
 
 
 def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[str, list[Path]] | None = None) -> Figure:
@@ -32,10 +33,13 @@ def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[st
 
     arms = list(results["arms"])
     curves = _curves(results, runs)
-    rows = 1 + (curves is not None)  # the learning curves get a row of their own, full width
-    fig = Figure(figsize=(4.2 * len(METRICS), 3.8 * rows), dpi=110)
+    many = len(arms) > MANY_ARMS  # a pilot of many arms: one full-width panel per metric, names upright
+    cols = 1 if many else len(METRICS)
+    rows = (len(METRICS) if many else 1) + (curves is not None)  # the learning curves: a full-width row
+    width = max(8.4, 0.5 * len(arms)) if many else 4.2 * len(METRICS)
+    fig = Figure(figsize=(width, 3.8 * rows + (1.2 * len(METRICS) if many else 0)), dpi=110)
     for p, metric in enumerate(METRICS):
-        ax = fig.add_subplot(rows, len(METRICS), p + 1)
+        ax = fig.add_subplot(rows, cols, p + 1)
         single = False
         ticks, labels = [], []
         for i, arm in enumerate(arms):
@@ -55,8 +59,11 @@ def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[st
                     err = [[row["mean"] - row["pooled"]["low"]], [row["pooled"]["high"] - row["mean"]]]
                 ax.errorbar([x + 0.12], [row["mean"]], yerr=err, fmt=marker, color=colour, ms=8, capsize=4, mec="k")
                 ticks.append(x + 0.06)
-                labels.append(f"{arm}\n{actions}")
-        ax.set_xticks(ticks, labels, fontsize=8 if max(map(len, arms)) < 9 else 7)  # long names would touch
+                labels.append(f"{arm} · {actions}" if many else f"{arm}\n{actions}")
+        if many:
+            ax.set_xticks(ticks, labels, fontsize=7, rotation=90)
+        else:
+            ax.set_xticks(ticks, labels, fontsize=8 if max(map(len, arms)) < 9 else 7)  # long names would touch
         ax.set_xlim(-0.6, len(arms) - 0.4)
         ax.set_ylim(-0.05, 1.05)  # every metric is a rate
         level = f"{results.get('confidence', 0.95):.0%}"
@@ -75,10 +82,11 @@ def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[st
         ax.set_ylim(-0.05, 1.05)
         ax.set_title("success rate of the training batches (sampled)", fontsize=9)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=7 if many else 8, ncol=2 if many else 1)
     n_seeds = max(len(results["arms"][a]["seeds"]) for a in arms)
+    named = f"{len(arms)} arms" if many else ", ".join(arms)
     fig.suptitle(
-        f"{', '.join(arms)}: {results['frames_per_run']:,} frames per run, up to {n_seeds} seeds, "
+        f"{named}: {results['frames_per_run']:,} frames per run, up to {n_seeds} seeds, "
         f"{results['episodes']} evaluation episodes each",
         fontsize=10,
     )
