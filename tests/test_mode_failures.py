@@ -61,3 +61,18 @@ def test_pushing_is_a_left_out_robot_cut_by_the_filter_over_the_window():
     assert out["pushing"].tolist() == [True, False, False, False, True]
     assert mf.tally(out)["pushing"]["held_by_parked"] == 2
     assert not mf.classify(rollout(left, offset, seen, idle), LAYOUT, dt=0.1)["pushing"].any()  # no info: none
+
+
+def test_two_runs_tallies_add_up_count_by_count():
+    left = torch.tensor([[True, True], [True, False], [False, False], [False, False], [False, False]])
+    ahead = torch.tensor([0.3, 0.0]).expand(B, N, 2)
+    one = mf.tally(
+        mf.classify(
+            rollout(left, ahead, torch.ones(B, N, dtype=torch.bool), torch.zeros(B, N, dtype=torch.bool)), LAYOUT, 0.1
+        )
+    )
+    other = {**one, "failed": 0, "kinds": dict.fromkeys(mf.KINDS, 0), "pushing": dict.fromkeys(mf.KINDS, 0)}
+    both = mf.combine([one, other, one])
+    assert both["episodes"] == 3 * B and both["failed"] == 2 * one["failed"] == 4
+    assert both["kinds"] == {k: 2 * n for k, n in one["kinds"].items()}
+    assert both["kinds"]["face_to_face"] == 2 and both["kinds"]["held_by_parked"] == 2

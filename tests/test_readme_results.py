@@ -316,3 +316,32 @@ def test_golden_drift_lists_each_teams_largest_gaps():
     body = tool.render("golden_drift", data)
     assert "| `doors-4` | 7.4e-05 | 0.63 | 0.0e+00 | 1 | 0 |" in body
     assert "AMD EPYC against records made on Intel Xeon" in body
+
+
+def test_the_goal_status_names_the_best_recipe_of_several():
+    def arm(overrides: list[str]) -> dict:
+        return {"overrides": overrides, "seeds": [{"seed": 0}, {"seed": 1}]}
+
+    earlier, chosen = ["train.minibatch_size=6000"], ["train.minibatch_size=6000", "train.epochs=6"]
+    data = {
+        "arms": {"default": arm(["train.epochs=4"]), "earlier": arm(earlier), "chosen": arm(chosen)},
+        "goal": {
+            "success_rate/sampled": {
+                "target": 0.9,
+                **{"default": {"mean": 0.7, "met": False}, "earlier": {"mean": 0.85, "met": False}},
+                "chosen": {"mean": 0.83, "met": False},
+            },
+            "success_rate/mode": {
+                "target": 0.8,
+                **{"default": {"mean": 0.6, "met": False}, "earlier": {"mean": 0.72, "met": False}},
+                "chosen": {"mean": 0.81, "met": True},
+            },
+        },
+        "frames_per_run": 3_000_000,
+        "episodes": 500,
+        "command": "python x.py",
+        "commit": "abcdef0123",
+    }
+    body = tool.render_goal_status(data)  # chosen's means add up to more (1.64 against 1.57)
+    assert "(`chosen`)" in body and "`earlier`" not in body
+    assert "success sampled ≥ 0.90: 0.830 (default 0.700)" in body and body.startswith("**Not met yet**")

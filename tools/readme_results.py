@@ -421,8 +421,10 @@ def render_time_to_competence(data: dict) -> str:
 
 def render_goal_status(data: dict) -> str:
     """The open competence goal in one paragraph: each target and the best measured recipe's
-    mean over its seeds (the arm other than ``default``), met or missed."""
-    arm = next(a for a in data["arms"] if a != "default")
+    mean over its seeds, met or missed. The best recipe is the arm other than ``default`` with the
+    highest mean over the goal's targets."""
+    recipes = [a for a in data["arms"] if a != "default"]
+    arm = max(recipes, key=lambda a: sum(row[a]["mean"] for row in data["goal"].values()))
     # the recipe is today's default when composing its overrides changes nothing
     today = mingle.config(data["arms"][arm]["overrides"]) == mingle.config()
     before = "the earlier default" if today else "default"

@@ -61,3 +61,12 @@ def tally(out: dict[str, torch.Tensor]) -> dict:
     counts = {k: int((out["kind"] == i).sum()) for i, k in enumerate(KINDS)}
     pushing = {k: int(((out["kind"] == i) & out["pushing"]).sum()) for i, k in enumerate(KINDS)}
     return {"episodes": len(out["failed"]), "failed": failed, "kinds": counts, "pushing": pushing}
+
+
+def combine(tallies: list[dict]) -> dict:
+    """Several runs' :func:`tally` records added up, count by count (e.g. five seeds of one arm)."""
+
+    def add(parts: list) -> dict | int:
+        return {k: add([p[k] for p in parts]) for k in parts[0]} if isinstance(parts[0], dict) else sum(parts)
+
+    return add(tallies)

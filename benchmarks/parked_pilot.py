@@ -1,0 +1,29 @@
+"""Round 7 of issue 30's pilot: a parked robot paid to make way. ``doors``, 4 robots, 3M frames,
+500 unseen episodes, on two pilot seeds (100 and 101), against ``mb_1500`` on the same seeds.
+
+The failure both ways of acting share most (``mode_failures_*.json``) is a robot held off its goal
+by a teammate parked on its own. Each robot's reward is its own, so a parked robot loses by
+moving and gains nothing when a teammate gets through. The ``coordination`` term charges every
+robot ``w`` times the share of the team not yet arrived, the same for all: making way now pays.
+Round 6's pick failed to hold on fresh seeds after one pilot seed, so this round has two. Writes
+``mingle/results/parked_pilot.json``::
+
+    python benchmarks/parked_pilot.py --seeds 2 --first-seed 100 --threads 1
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from mingle.judging import cli
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from learning_per_frame import ARMS as PILOT  # noqa: E402
+
+ARMS = {"mb_1500": PILOT["mb_1500"]}
+ARMS |= {f"mb_1500_coordination_{w:g}": [*PILOT["mb_1500"], f"+env.reward.coordination={w}"] for w in (0.1, 0.3)}
+
+if __name__ == "__main__":
+    about, first = __doc__.splitlines()[0], next(a for a in ARMS if a != "mb_1500")
+    cli("parked_pilot", ARMS, compare=(first, "mb_1500"), seeds=2, frames=3_000_000, description=about)
