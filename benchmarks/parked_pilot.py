@@ -22,7 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from learning_per_frame import ARMS as PILOT  # noqa: E402
 
 ARMS = {"mb_1500": PILOT["mb_1500"]}
-ARMS |= {f"mb_1500_coordination_{w:g}": [*PILOT["mb_1500"], f"+env.reward.coordination={w}"] for w in (0.1, 0.3)}
+ARMS |= {f"mb_1500_coordination_{w:g}": [*PILOT["mb_1500"], f"+env.reward.coordination={w}"] for w in (0.1,)}
 
 if __name__ == "__main__":
     about, first = __doc__.splitlines()[0], next(a for a in ARMS if a != "mb_1500")

@@ -49,6 +49,23 @@ def test_the_shipped_doors_4_recipe_is_todays_default_configuration_but_its_mini
         assert cfg.env.horizon_as_terminal is False and "distance_progress" not in cfg.env.reward
 
 
+def test_the_mb1500_candidate_differs_from_the_shipped_doors_4_recipe_only_in_its_minibatch(tmp_path):
+    for (step, shipped), (same, candidate) in zip(
+        teams.RECIPES["doors-4"], teams.RECIPES["doors-4-mb1500"], strict=True
+    ):
+        assert step == same
+        one, other = (
+            _flat(
+                OmegaConf.to_container(
+                    mingle.config(teams.step_overrides(t, step, r, 3, tmp_path, Path("x.pt"))), resolve=True
+                )
+            )
+            for t, r in (("doors-4", shipped), ("doors-4-mb1500", candidate))
+        )
+        differ = {k: (one[k], other[k]) for k in one if not k.startswith("log.") and one[k] != other[k]}
+        assert differ == {"train.minibatch_size": (6000, 1500)}, step
+
+
 def test_seed_zero_falls_back_to_the_shipped_team_and_the_chain_uses_its_own_seed(tmp_path):
     assert teams.final_of(tmp_path, "doors-4", 0) == teams.PRETRAINED / "doors-4.pt"
     assert (

@@ -47,6 +47,12 @@ RECIPES: dict[str, list[tuple[str, list[str]]]] = {
         ("stage1", [*OLD_MINIBATCH]),
         ("stage2", [*OLD_MINIBATCH, "train.init={init}"]),
     ],
+    # A candidate: the same two runs with today's minibatch (the default since
+    # benchmarks/learning_per_frame_confirm.py), spelled out so that a later default leaves it as it is.
+    "doors-4-mb1500": [
+        ("stage1", ["train.minibatch_size=1500"]),
+        ("stage2", ["train.minibatch_size=1500", "train.init={init}"]),
+    ],
     # The same two runs under the earlier signal and step size: the team shipped before the
     # signal was fixed (its seed 0, kept under benchmarks/checkpoints/teams/doors-4-original/).
     "doors-4-original": [
