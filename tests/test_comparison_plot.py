@@ -59,3 +59,16 @@ def test_a_pilot_of_many_arms_gets_one_full_width_panel_per_metric():
     labels = [t.get_text() for t in success.get_xticklabels()]
     assert labels[:2] == [f"{arms[0]} · sampled", f"{arms[0]} · mode"] and len(labels) == 2 * len(arms)
     assert fig.texts[0].get_text().startswith(f"{len(arms)} arms:")
+
+
+def test_three_arms_with_long_names_are_stacked_and_counted_not_squeezed():
+    results = mingle.judging.benchmark_results("learning_per_frame_confirmation")
+    arms = list(results["arms"])
+    assert len(arms) <= mingle.judging.plots.MANY_ARMS and max(map(len, arms)) > 20
+    fig = mingle.judging.plot_comparison(results)
+    success, collision_free = fig.axes[:2]
+    assert success.get_position().y0 > collision_free.get_position().y1
+    assert fig.texts[0].get_text().startswith(f"{len(arms)} arms:")
+    short = mingle.judging.plot_comparison(mingle.judging.benchmark_results("time_to_competence"))
+    left, right = short.axes[:2]
+    assert left.get_position().x1 < right.get_position().x0  # short names still side by side

@@ -343,5 +343,17 @@ def test_the_goal_status_names_the_best_recipe_of_several():
         "commit": "abcdef0123",
     }
     body = tool.render_goal_status(data)  # chosen's means add up to more (1.64 against 1.57)
-    assert "(`chosen`)" in body and "`earlier`" not in body
-    assert "success sampled ≥ 0.90: 0.830 (default 0.700)" in body and body.startswith("**Not met yet**")
+    assert "(`chosen`)" in body and body.startswith("**Not met yet**")
+    assert "success sampled ≥ 0.90: 0.830 (default 0.700; `earlier` 0.850)" in body
+    data["arms"]["earlier"]["overrides"] = []  # earlier is now today's configuration
+    body = tool.render_goal_status(data)
+    assert "success by the mode ≥ 0.80: 0.810 (the earlier default 0.600; today's default `earlier` 0.720)" in body
+    data["goal"]["success_rate/sampled"]["chosen"]["mean"] = 0.5  # now earlier is best, and it is today's
+    assert "(`earlier`, now the default)" in tool.render_goal_status(data)
+
+
+def test_a_sentence_opening_with_an_arm_name_keeps_its_case():
+    assert (
+        tool._sentences("mb_1500 minus default, success", "three seeds")
+        == "mb_1500 minus default, success. Three seeds."
+    )

@@ -348,8 +348,9 @@ def _scale(data: dict) -> str:
 
 
 def _sentences(*parts: str) -> str:
-    """The non-empty ``parts`` as sentences."""
-    return " ".join(f"{p[0].upper()}{p[1:]}." for p in parts if p)
+    """The non-empty ``parts`` as sentences; one that opens with an identifier (an arm such as
+    ``mb_1500``) keeps its case, since ``Mb_1500`` names nothing."""
+    return " ".join(f"{p if '_' in p.split()[0] else p[0].upper() + p[1:]}." for p in parts if p)
 
 
 def render_comparison(data: dict) -> str:
@@ -421,25 +422,28 @@ def render_time_to_competence(data: dict) -> str:
 
 def render_goal_status(data: dict) -> str:
     """The open competence goal in one paragraph: each target and the best measured recipe's
-    mean over its seeds, met or missed. The best recipe is the arm other than ``default`` with the
-    highest mean over the goal's targets."""
+    mean over its seeds, met or missed, beside every other arm's. The best recipe is the arm
+    other than ``default`` with the highest mean over the goal's targets; an arm whose overrides
+    compose to today's configuration is named today's default, and then ``default`` the earlier one."""
     recipes = [a for a in data["arms"] if a != "default"]
     arm = max(recipes, key=lambda a: sum(row[a]["mean"] for row in data["goal"].values()))
-    # the recipe is today's default when composing its overrides changes nothing
-    today = mingle.config(data["arms"][arm]["overrides"]) == mingle.config()
-    before = "the earlier default" if today else "default"
+    # an arm is today's default when composing its overrides changes nothing
+    today = [a for a in data["arms"] if mingle.config(data["arms"][a]["overrides"]) == mingle.config()]
+    names = {a: f"today's default `{a}`" if a in today else f"`{a}`" for a in data["arms"]}
+    names["default"] = "the earlier default" if today and "default" not in today else "default"
     parts, met = [], True
     for key, row in data["goal"].items():
         metric, actions = key.split("/")
         met &= row[arm]["met"]
-        value = f"{num(row[arm]['mean'])} ({before} {num(row['default']['mean'])})"
+        others = "; ".join(f"{names[a]} {num(row[a]['mean'])}" for a in data["arms"] if a != arm)
+        value = f"{num(row[arm]['mean'])} ({others})"
         parts.append(f"{METRICS.get(metric, metric)} {ACTIONS[actions]} ≥ {num(row['target'], '.2f')}: {value}")
     seeds = len(data["arms"][arm]["seeds"])
     head = "**Met**" if met else "**Not met yet**"
     return (
         f"{head}: a `doors` team of four trained from scratch within {frames(data['frames_per_run'])} frames, on "
         f"the mean of {seeds} seeds and {data['episodes']} unseen episodes each, by the best recipe measured "
-        f"(`{arm}`{', now the default' if today else ''}): "
+        f"(`{arm}`{', now the default' if arm in today else ''}): "
         + "; ".join(parts)
         + f" (`{data['command']}`, commit `{data['commit'][:7]}`)."
     )

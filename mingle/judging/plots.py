@@ -16,6 +16,7 @@ from .sweeps import Curve, read_run
 COLOURS = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#000000")  # Okabe-Ito
 MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 MANY_ARMS = 6  # beyond this many arms, names would overlap side by side
+NAME_ROOM = 33  # characters of arm names (the longest, times the arms) a panel's ticks hold side by side
 
 
 def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[str, list[Path]] | None = None) -> Figure:
@@ -33,7 +34,8 @@ def plot_comparison(results: dict, path: str | Path | None = None, runs: dict[st
 
     arms = list(results["arms"])
     curves = _curves(results, runs)
-    many = len(arms) > MANY_ARMS  # a pilot of many arms: one full-width panel per metric, names upright
+    # many arms, or names too long to stand side by side: one full-width panel per metric, names upright
+    many = len(arms) > MANY_ARMS or len(arms) * max(map(len, arms)) > NAME_ROOM
     cols = 1 if many else len(METRICS)
     rows = (len(METRICS) if many else 1) + (curves is not None)  # the learning curves: a full-width row
     width = max(8.4, 0.5 * len(arms)) if many else 4.2 * len(METRICS)
