@@ -24,6 +24,28 @@ from learning_per_frame import ARMS as PILOT  # noqa: E402
 ARMS = {"mb_1500": PILOT["mb_1500"]}
 ARMS |= {f"mb_1500_coordination_{w:g}": [*PILOT["mb_1500"], f"+env.reward.coordination={w}"] for w in (0.1,)}
 
+RULE = (
+    "confirm an arm on fresh seeds when the mean of its sampled and mode success beats mb_1500's on each "
+    "pilot seed. Fixed before the first evaluation."
+)
+
+
+def finish(results: dict, plots: Path) -> None:
+    """Record the rule and, per arm, whether it beats ``mb_1500`` on every pilot seed."""
+
+    def score(record: dict) -> float:
+        return sum(record["evaluation"][w]["success_rate"] for w in ("sampled", "mode")) / 2
+
+    base = {r["seed"]: score(r) for r in results["arms"]["mb_1500"]["seeds"]}
+    results["selection_rule"] = RULE
+    results["confirm"] = {
+        arm: all(score(r) > base[r["seed"]] for r in data["seeds"])
+        for arm, data in results["arms"].items()
+        if arm != "mb_1500"
+    }
+    print("confirm:", results["confirm"])
+
+
 if __name__ == "__main__":
     about, first = __doc__.splitlines()[0], next(a for a in ARMS if a != "mb_1500")
-    cli("parked_pilot", ARMS, compare=(first, "mb_1500"), seeds=2, frames=3_000_000, description=about)
+    cli("parked_pilot", ARMS, compare=(first, "mb_1500"), seeds=2, frames=3_000_000, description=about, finish=finish)
