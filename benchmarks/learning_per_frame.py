@@ -13,7 +13,7 @@ Pilot seed 100 (>= 100: never a confirmation's); ``RULE`` picks; writes ``result
 
 from __future__ import annotations
 
-from mingle.judging import benchmark_results, cli, results_folder
+from mingle.judging import benchmark_results, both_ways, cli, results_folder
 
 
 def setting(batch: int, epochs: int, minibatch: int, lmbda: float = 0.95) -> list[str]:
@@ -66,12 +66,7 @@ def finish(results: dict, plots) -> None:
     fair = benchmark_results("update_cost")["over_default"] if (results_folder() / "update_cost.json").is_file() else {}
     results["cost"] = {a: fair.get(TWIN.get(a, a), wall[a]) for a in arms}
     fast = [a for a in arms if results["cost"][a] <= WALL_RATIO]
-
-    def score(a: str) -> float:
-        ev = [s["evaluation"] for s in arms[a]["seeds"]]
-        return sum(e["sampled"]["success_rate"] + e["mode"]["success_rate"] for e in ev) / (2 * len(ev))
-
-    results["selected"] = max(fast, key=score) if fast else None
+    results["selected"] = max(fast, key=lambda a: both_ways(arms[a]["seeds"])) if fast else None
     print("cost:", results["cost"], "selected:", results["selected"])
 
 

@@ -20,6 +20,16 @@ def _spread(values: list[float]) -> float | None:
     return statistics.stdev(values) if len(values) >= 2 else None
 
 
+def both_ways(records: list[dict], metric: str = "success_rate") -> float:
+    """The mean over ``records`` (one per seed) of ``metric`` with sampled actions and by the
+    mode, equally weighted: the single score pilot rules pick by.
+
+    >>> both_ways([{"evaluation": {"sampled": {"success_rate": 0.9}, "mode": {"success_rate": 0.7}}}])
+    0.8
+    """
+    return statistics.fmean(r["evaluation"][w][metric] for r in records for w in ("sampled", "mode"))
+
+
 def summarize_arm(records: list[dict], episodes: int, confidence: float = CONFIDENCE) -> dict:
     """Per way of acting and metric: the mean over seeds, its t-interval over seeds and the
     seed standard deviation (``None`` with one seed), and the Wilson interval of every episode
