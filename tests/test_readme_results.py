@@ -297,6 +297,19 @@ def test_a_one_seed_candidate_gets_a_row_per_seed_with_wilson_intervals():
     assert "1 candidate seed(s) against 2" in lines[-1] and "+0.200 sampled, +0.100 by the mode" in lines[-1]
 
 
+def test_a_candidate_block_names_its_arms_by_what_each_recipe_changed():
+    data = _comparison()
+    data["arms"] = {"candidate": data["arms"]["mappo"], "shipped": data["arms"]["ippo"]}
+    data["comparison"]["arms"] = ["candidate", "shipped"]
+    data |= {"candidate": {"recipe": "d4-mb"}, "shipped": {"team": "d4"}, "command": "teams.py", "commit": "abcdef01"}
+    lines = tool.render("doors-4-mb1500", data).splitlines()
+    assert lines[2].startswith("| `d4-mb` recipe (minibatch 1,500) | 2 | 0.500 [0.250, 0.750] |")
+    assert lines[3].startswith("| `d4` recipe (as shipped, minibatch 6,000) | 2 | 0.600 [")
+    assert "`d4-mb` recipe (minibatch 1,500) minus `d4` recipe (as shipped" in lines[-1]
+    assert "today's defaults" not in tool.render("doors-4-mb1500", data)
+    assert "(today's defaults)" in tool.render("doors-4-fixed", data)  # the earlier block keeps its words
+
+
 def test_golden_drift_lists_each_teams_largest_gaps():
     team = {
         "actions": 7.4e-5,

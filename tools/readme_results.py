@@ -687,16 +687,20 @@ def render_noise_training(data: dict) -> str:
     )
 
 
-def render_candidate(data: dict | None, name: str = "doors-4-fixed") -> str:
+def render_candidate(
+    data: dict | None,
+    name: str = "doors-4-fixed",
+    about: tuple[str, str] = ("today's defaults", "earlier signal and step size"),
+) -> str:
     """A candidate recipe against the shipped team's recipe seeds (``teams.py candidate``), as a
-    two-arm comparison with the arms named by recipe."""
+    two-arm comparison with the arms named by recipe and ``about`` (candidate, shipped) beside."""
     if data is None:
         command = f"python benchmarks/teams.py candidate {name} --seeds 0 1 2"
         return f"Not measured yet: `{command}` writes `mingle/results/{name}.json`."
     names = data.get("renamed", {"candidate": data["candidate"]["recipe"], "shipped": data["shipped"]["team"]})
     labels = {
-        "candidate": f"`{names['candidate']}` recipe (today's defaults)",
-        "shipped": f"`{names['shipped']}` recipe (earlier signal and step size)",
+        "candidate": f"`{names['candidate']}` recipe ({about[0]})",
+        "shipped": f"`{names['shipped']}` recipe ({about[1]})",
     }
     renamed = {**data, "arms": {labels[a]: v for a, v in data["arms"].items()}}
     renamed["comparison"] = {**data["comparison"], "arms": [labels[a] for a in data["comparison"]["arms"]]}
@@ -849,6 +853,10 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "book_build": (lambda: optional_results("book_build"), render_book_build),
     "doors4_control": (lambda: optional_results("doors4_control"), render_doors4_control),
     "doors-4-fixed": (lambda: optional_results("doors-4-fixed"), render_candidate),
+    "doors-4-mb1500": (
+        lambda: optional_results("doors-4-mb1500"),
+        lambda data: render_candidate(data, "doors-4-mb1500", ("minibatch 1,500", "as shipped, minibatch 6,000")),
+    ),
     "curriculum-doors-6-fixed": (lambda: optional_results("curriculum-doors-6-fixed"), render_candidate_seeds),
 }
 
