@@ -24,7 +24,7 @@ from mingle.judging import cli, compare_arms
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from learning_per_frame import ARMS  # noqa: E402
-from time_to_competence import goal_block  # noqa: E402
+from time_to_competence import goal_block, print_goal  # noqa: E402
 
 EARLIER, CHOSEN = "mb_1500", "mb_1500_late_filter_cut_0.25"
 
@@ -36,11 +36,7 @@ def finish(results: dict, plots: Path) -> None:
     arms = results["arms"]
     if {EARLIER, "default"} <= arms.keys():
         results["earlier"] = compare_arms(EARLIER, arms[EARLIER]["seeds"], "default", arms["default"]["seeds"])
-    for key, row in results["goal"].items():
-        arms = ", ".join(
-            f"{a} {v['mean']:.3f}" + (" met" if v["met"] else " missed") for a, v in row.items() if a != "target"
-        )
-        print(f"goal {key} >= {row['target']}: {arms}")
+    print_goal(results["goal"])
 
 
 if __name__ == "__main__":

@@ -49,17 +49,22 @@ def goal_block(results: dict) -> dict:
     return out
 
 
+def print_goal(block: dict) -> None:
+    """One line per goal: its target and each arm's mean, met or missed."""
+    for key, row in block.items():
+        arms = ", ".join(
+            f"{a} {v['mean']:.3f} ({'met' if v['met'] else 'missed'})" for a, v in row.items() if a != "target"
+        )
+        print(f"goal {key} >= {row['target']}: {arms}")
+
+
 def finish(results: dict, plots: Path) -> None:
     """The goal block, and the signal's own effect at the untuned step size."""
     results["goal"] = goal_block(results)
     if {"fixed", "original"} <= set(results["arms"]):
         fixed, original = results["arms"]["fixed"]["seeds"], results["arms"]["original"]["seeds"]
         results["signal_comparison"] = compare_arms("fixed", fixed, "original", original)
-    for key, row in results["goal"].items():
-        arms = ", ".join(
-            f"{a} {v['mean']:.3f} ({'met' if v['met'] else 'missed'})" for a, v in row.items() if a != "target"
-        )
-        print(f"goal {key} >= {row['target']}: {arms}")
+    print_goal(results["goal"])
 
 
 if __name__ == "__main__":
