@@ -3,7 +3,7 @@ each, against ``mb_1500`` (the default) on the same seeds, with issue 30's goal 
 >= 0.9 sampled, >= 0.8 by the mode, >= 0.95 collision-free).
 
 ``CHOSEN`` is what ``benchmarks/parked_pilot.py``'s rule passed on pilot seeds 100 and 101: the
-safety filter's cut priced at 0.1 from 60% of training on, half of round 6's weight. The
+safety filter's cut priced at 0.1 from 60% of training on (round 6's weight was 0.25). The
 ``mb_1500`` arm is the confirmation's (``learning_per_frame_confirm.py``): its runs may be linked
 in (``runs/parked_confirmation/mb_1500/seed<s>`` ->
 ``benchmarks/checkpoints/learning_per_frame_confirmation/mb_1500/seed<s>``) rather than trained

@@ -310,6 +310,34 @@ def test_a_candidate_block_names_its_arms_by_what_each_recipe_changed():
     assert "(today's defaults)" in tool.render("doors-4-fixed", data)  # the earlier block keeps its words
 
 
+def test_a_pilot_lists_each_seed_and_the_rules_verdict():
+    def arm(overrides, rates):
+        runs = [{"seed": s, "evaluation": {"sampled": _evaluation(a), "mode": _evaluation(b)}} for s, (a, b) in rates]
+        return {"overrides": overrides, "seeds": runs}
+
+    data = {
+        "frames_per_run": 3_000_000,
+        "episodes": 500,
+        "eval_seed": 10_000,
+        "selection_rule": "beat base on each seed.",
+        "arms": {
+            "base": arm(["train.x=1", "log.gif=false"], [(100, (0.8, 0.6)), (101, (0.7, 0.5))]),
+            "price": arm(["train.x=1", "+env.reward.p=0.1"], [(101, (0.75, 0.6)), (100, (0.9, 0.7))]),
+        },
+        "confirm": {"price": True},
+    }
+    lines = tool.render("parked_pilot", data).splitlines()
+    assert (
+        lines[0]
+        == "| arm | overrides beyond base | seed 100: sampled / mode | seed 101: sampled / mode | to fresh seeds |"
+    )
+    assert lines[2] == "| base | — | 0.800 / 0.600 | 0.700 / 0.500 | base |"
+    assert (
+        lines[3] == "| price | `+env.reward.p=0.1` | 0.900 / 0.700 | 0.750 / 0.600 | **yes** |"
+    )  # by seed, not by order
+    assert lines[-1].endswith("The rule: beat base on each seed.")
+
+
 def test_golden_drift_lists_each_teams_largest_gaps():
     team = {
         "actions": 7.4e-5,

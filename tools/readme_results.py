@@ -489,6 +489,32 @@ def render_tuning_doors(data: dict | None) -> str:
     return "\n".join(lines) + "\n\n" + _sentences(summary, _difference(data))
 
 
+def render_pilot(data: dict) -> str:
+    """A pilot judged seed by seed against its base arm (``parked_pilot``): per arm its overrides
+    beyond the base, each pilot seed's success sampled / by the mode, and the rule's verdict."""
+    base = next(a for a, d in data["arms"].items() if a not in data["confirm"])
+    seeds = [r["seed"] for r in data["arms"][base]["seeds"]]
+    rows = []
+    for arm, a in data["arms"].items():
+        extra = [o for o in a["overrides"] if o not in data["arms"][base]["overrides"] and not o.startswith("log.")]
+        by_seed = {r["seed"]: r["evaluation"] for r in a["seeds"]}
+        cells = [
+            f"{num(by_seed[s]['sampled']['success_rate'])} / {num(by_seed[s]['mode']['success_rate'])}" for s in seeds
+        ]
+        verdict = "base" if arm == base else ("**yes**" if data["confirm"][arm] else "no")
+        rows.append([arm, ", ".join(f"`{o}`" for o in extra) or "—", *cells, verdict])
+    lines = table(
+        ["arm", f"overrides beyond {base}", *(f"seed {s}: sampled / mode" for s in seeds), "to fresh seeds"],
+        ["---", "---", *("---:" for _ in seeds), "---"],
+        rows,
+    )
+    summary = (
+        f"{frames(data['frames_per_run'])} frames per run, {data['episodes']} unseen evaluation episodes per seed "
+        f"(seeds from {data['eval_seed']:,}). The rule: {data['selection_rule']}"
+    )
+    return "\n".join(lines) + f"\n\n{summary}"
+
+
 def render_critic_speed(data: dict) -> str:
     """Update frames/s of the state and the pooled critic per round, their medians and the ratio."""
     rows = [
@@ -834,7 +860,7 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
         render_time_to_competence,
     ),
     "goal_status": (lambda: benchmark_results("learning_per_frame_confirmation"), render_goal_status),
-    "parked_pilot": (lambda: benchmark_results("parked_pilot"), render_comparison),
+    "parked_pilot": (lambda: benchmark_results("parked_pilot"), render_pilot),
     "throughput": (lambda: benchmark_results("throughput"), render_throughput),
     "reproduce_mappo_vs_ippo": (lambda: benchmark_results("reproduce_mappo_vs_ippo"), render_reproduce),
     "reproduce_shaping_corridor": (lambda: benchmark_results("reproduce_shaping_corridor"), render_reproduce),
