@@ -5,12 +5,12 @@ each, against ``mb_1500`` (the default) on the same seeds, with issue 30's goal 
 ``CHOSEN`` is what ``benchmarks/parked_pilot.py``'s rule passed on pilot seeds 100 and 101: the
 safety filter's cut priced at 0.1 from 60% of training on (round 6's weight was 0.25). The
 ``mb_1500`` arm is the confirmation's (``learning_per_frame_confirm.py``): its runs may be linked
-in (``runs/parked_confirmation/mb_1500/seed<s>`` ->
+in (``<runs>/parked_confirmation/mb_1500/seed<s>`` ->
 ``benchmarks/checkpoints/learning_per_frame_confirmation/mb_1500/seed<s>``) rather than trained
 again; the harness checks that their configuration matches. Writes
 ``mingle/results/parked_confirmation.json``::
 
-    python benchmarks/parked_confirm.py --seeds 5 --threads 1
+    python benchmarks/parked_confirm.py --seeds 5 --threads 1 --runs benchmarks/checkpoints
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 
 from mingle.judging import cli
+from mingle.judging.comparison import paired_differences
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from parked_pilot import ARMS  # noqa: E402
@@ -28,8 +29,13 @@ EARLIER, CHOSEN = "mb_1500", "mb_1500_late_filter_cut_0.1"
 
 
 def finish(results: dict, plots: Path) -> None:
-    """The goal block: each arm's 5-seed means against issue 30's targets."""
+    """The goal block (each arm's 5-seed means against issue 30's targets) and ``paired``: the
+    per-seed differences ``CHOSEN - EARLIER``. The two arms' runs of one seed are the same run
+    until the price starts (60% of training), so the pairs isolate what the price did."""
     results["goal"] = goal_block(results)
+    arms = results["arms"]
+    if {EARLIER, CHOSEN} <= arms.keys():
+        results["paired"] = paired_differences(arms[EARLIER]["seeds"], arms[CHOSEN]["seeds"], ("success_rate",))
     print_goal(results["goal"])
 
 
