@@ -133,3 +133,35 @@ def test_training_logs_each_terms_return_and_they_add_up(tmp_path):
         assert sum(parts) == pytest.approx(row["mean_episode_reward"], abs=1e-4)
     header = next(tmp_path.glob("*/progress.csv")).read_text().splitlines()[0]
     assert "return_spacing" in header and "return_progress" in header
+
+
+def test_blocking_charges_the_parked_robot_beside_a_held_teammate():
+    env, sc = make_world(layout="open", n_agents=4, reward={"blocking": 1.0}, spacing=0.3, deadlock_s=0.45)
+    # robot 0 parked on its goal, robot 1 standing 0.15 m from it (surface to surface), off its goal;
+    # robot 2 parked with nobody near; robot 3 off its goal, alone
+    sc.place(
+        pos=[[-1.0, 1.0], [-0.64, 1.0], [1.0, 1.0], [0.0, -1.0]],
+        heading=[0.0] * 4,
+        goal=[[-1.0, 1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, -1.0]],
+    )
+    _, _, _, infos = drive(env, 0.0, 0.0, 1)  # 0.1 s: no whole deadlock window yet, so nobody is held
+    assert [info_of(infos, i)["reward_blocking"] for i in range(4)] == [0.0] * 4
+    _, _, _, infos = drive(env, 0.0, 0.0, 9)  # 1 s: robots 1 and 3 held, only robot 1 beside a parked one
+    assert [info_of(infos, i)["reward_blocking"] for i in range(4)] == [-1.0, 0.0, 0.0, 0.0]
+
+
+def test_blocking_spares_a_parked_robot_whose_neighbour_gets_on():
+    from dataclasses import replace
+
+    from mingle.world.rewards import blocking, probe_view
+
+    v = probe_view(2, window=5, batch=1)  # every constant 1, so the window (1 s) is whole at t = 1 s
+    v = replace(v, radius=0.1, spacing=0.3, deadlock_s=1.0, min_net_progress=0.05)
+    v = replace(v, pos=torch.tensor([[[0.0, 0.0], [0.4, 0.0]]]), on_goal=torch.tensor([[True, False]]))
+    window = torch.ones(1, 2, 6)
+    still = replace(v, dist_window=window, dist=torch.ones(1, 2))
+    assert blocking(still).tolist() == [[-1.0, 0.0]]  # 0.2 m apart, robot 1 held: robot 0 pays
+    moving = replace(still, dist=torch.tensor([[1.0, 0.9]]))  # robot 1 gained 0.1 m over the window
+    assert blocking(moving).tolist() == [[0.0, 0.0]]
+    far = replace(still, pos=torch.tensor([[[0.0, 0.0], [0.6, 0.0]]]))  # 0.4 m apart, beyond spacing
+    assert blocking(far).tolist() == [[0.0, 0.0]]

@@ -57,6 +57,7 @@ class StepView:
     min_net_progress: float  # m of net progress over the window below which a robot is deadlocked
     gamma: float  # the learner's discount, for the potential-based progress term
     spacing: float  # robot-to-robot gap (m) the spacing term asks for
+    radius: float  # the robots' radius (m)
     filter_cut: Tensor  # [B, N] forward speed (m/s) the safety filter cut from this step's command
 
 

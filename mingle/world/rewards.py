@@ -25,7 +25,8 @@ is the cost that says it, on purpose and by name: ``-w d`` per step changes what
 rewarded before ``progress`` was made potential-based for γ < 1. The other terms change what
 is optimal too: ``time`` asks for speed, ``overshoot`` for a gentle arrival,
 ``coordination`` for the team to finish together (every robot pays for each teammate still
-travelling, so no robot gains when another fails). Shaping that is not potential-based can
+travelling, so no robot gains when another fails), ``blocking`` for a parked robot to make way
+for a teammate it holds up. Shaping that is not potential-based can
 be farmed: paying only for approach, ``max(0, d_prev - d)``, pays a robot to drive back and
 forth, as chapter 6 shows; ``deadlock`` measures net progress over a window so that rocking
 back and forth does not reset it.
@@ -169,6 +170,18 @@ def deadlock(v: StepView) -> Tensor:
     net = v.dist_window[..., 0] - v.dist  # m gained over the window, whatever happened in between
     full = (v.t >= v.deadlock_s - 1e-6)[:, None]  # a whole window since the reset
     return -(~v.on_goal & full & (net < v.min_net_progress)).float()
+
+
+@term(
+    0.0,
+    "``-w`` while on the goal with a teammate within\n``spacing`` (m) that ``deadlock`` charges (held)",
+)
+def blocking(v: StepView) -> Tensor:
+    # the robot in the way pays, not the one it holds (``deadlock``'s) nor the whole team
+    # (``coordination``'s): per-robot credit for making way
+    held = deadlock(v) < 0  # [B, N]; never the robot itself, which is on its goal
+    gap = torch.cdist(v.pos, v.pos) - 2 * v.radius  # [B, N, N] surface to surface (m)
+    return -(v.on_goal & ((gap < v.spacing) & held[:, None, :]).any(-1)).float()
 
 
 @term(0.0, "``+w`` while on the goal")

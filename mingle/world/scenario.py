@@ -462,6 +462,7 @@ class MingleScenario(BaseScenario):
             min_net_progress=cfg.idle_speed * cfg.deadlock_s,
             gamma=cfg.gamma,
             spacing=cfg.spacing,
+            radius=r,
             filter_cut=self._cut if previous is not None and cfg.safety_filter else torch.zeros_like(dist),
         )
 
