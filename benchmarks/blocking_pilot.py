@@ -23,6 +23,8 @@ from parked_pilot import ARMS as ROUND_8  # noqa: E402
 from parked_pilot import finish  # noqa: E402
 
 ARMS = {"mb_1500": ROUND_8["mb_1500"], "mb_1500_blocking_0.1": [*ROUND_8["mb_1500"], "+env.reward.blocking=0.1"]}
+LATE = ROUND_8["mb_1500_late_filter_cut_0.1"][len(ROUND_8["mb_1500"]) :]  # round 8's late price
+ARMS["mb_1500_blocking_0.1_late_filter_cut_0.1"] = [*ARMS["mb_1500_blocking_0.1"], *LATE]  # round 10
 
 if __name__ == "__main__":
     cli(
