@@ -1,12 +1,13 @@
-"""Round 9 of issue 30's pilot: the parked robot pays. ``doors``, 4 robots, 3M frames, 500 unseen
+"""Rounds 9 and 10 of issue 30's pilot: the parked robot pays. ``doors``, 4 robots, 3M frames, 500 unseen
 episodes, on pilot seeds 100 and 101, against ``mb_1500`` trained again on the same seeds.
 
 Rounds 7 and 8 charged the whole team (``coordination``) or the held robot (``deadlock``, a late
 ``filter_cut``); none charged the robot in the way. ``blocking`` does: a robot on its goal pays
 ``w`` per step while a teammate within ``spacing`` of it is held (no net progress over
 ``deadlock_s``, as ``deadlock`` counts it), so stepping aside pays for the one that parked, and
-nothing is charged while the teammate gets on. The rule is round 8's
-(:func:`parked_pilot.finish`), fixed before the evaluation. Writes ``mingle/results/blocking_pilot.json``::
+nothing is charged while the teammate gets on. Round 10 adds round 8's late price, which
+teaches the held robot to stop pushing. The rule is round 8's (:func:`parked_pilot.finish`),
+fixed before the evaluation. Writes ``mingle/results/blocking_pilot.json``::
 
     python benchmarks/blocking_pilot.py --seeds 2 --first-seed 100 --threads 1
 """

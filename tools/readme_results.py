@@ -862,6 +862,7 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "goal_status": (lambda: benchmark_results("learning_per_frame_confirmation"), render_goal_status),
     "parked_pilot": (lambda: benchmark_results("parked_pilot"), render_pilot),
     "parked_confirmation": (lambda: benchmark_results("parked_confirmation"), render_time_to_competence),
+    "blocking_pilot": (lambda: benchmark_results("blocking_pilot"), render_pilot),
     "throughput": (lambda: benchmark_results("throughput"), render_throughput),
     "reproduce_mappo_vs_ippo": (lambda: benchmark_results("reproduce_mappo_vs_ippo"), render_reproduce),
     "reproduce_shaping_corridor": (lambda: benchmark_results("reproduce_shaping_corridor"), render_reproduce),
