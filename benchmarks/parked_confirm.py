@@ -16,6 +16,7 @@ again; the harness checks that their configuration matches. Writes
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from mingle.judging import cli
@@ -28,15 +29,23 @@ from time_to_competence import goal_block, print_goal  # noqa: E402
 EARLIER, CHOSEN = "mb_1500", "mb_1500_late_filter_cut_0.1"
 
 
-def finish(results: dict, plots: Path) -> None:
-    """The goal block (each arm's 5-seed means against issue 30's targets) and ``paired``: the
-    per-seed differences ``CHOSEN - EARLIER``. The two arms' runs of one seed are the same run
-    until the price starts (60% of training), so the pairs isolate what the price did."""
-    results["goal"] = goal_block(results)
-    arms = results["arms"]
-    if {EARLIER, CHOSEN} <= arms.keys():
-        results["paired"] = paired_differences(arms[EARLIER]["seeds"], arms[CHOSEN]["seeds"], ("success_rate",))
-    print_goal(results["goal"])
+def paired_finish(earlier: str, chosen: str) -> Callable[[dict, Path], None]:
+    """A confirmation's ``finish``: the goal block (each arm's 5-seed means against issue 30's
+    targets) and ``paired``, the per-seed differences ``chosen - earlier``. Runs of one seed
+    start from the same weights and episodes (here they are one run until the price starts,
+    at 60% of training), so pairing them by seed takes out what the seed alone does."""
+
+    def finish(results: dict, plots: Path) -> None:
+        results["goal"] = goal_block(results)
+        arms = results["arms"]
+        if {earlier, chosen} <= arms.keys():
+            results["paired"] = paired_differences(arms[earlier]["seeds"], arms[chosen]["seeds"], ("success_rate",))
+        print_goal(results["goal"])
+
+    return finish
+
+
+finish = paired_finish(EARLIER, CHOSEN)
 
 
 if __name__ == "__main__":
