@@ -863,6 +863,7 @@ BLOCKS: dict[str, tuple[Callable[[], object], Callable[[object], str]]] = {
     "parked_pilot": (lambda: benchmark_results("parked_pilot"), render_pilot),
     "parked_confirmation": (lambda: benchmark_results("parked_confirmation"), render_time_to_competence),
     "blocking_pilot": (lambda: benchmark_results("blocking_pilot"), render_pilot),
+    "blocking_confirmation": (lambda: benchmark_results("blocking_confirmation"), render_time_to_competence),
     "throughput": (lambda: benchmark_results("throughput"), render_throughput),
     "reproduce_mappo_vs_ippo": (lambda: benchmark_results("reproduce_mappo_vs_ippo"), render_reproduce),
     "reproduce_shaping_corridor": (lambda: benchmark_results("reproduce_shaping_corridor"), render_reproduce),
